@@ -1,0 +1,60 @@
+"""Errors raised by dualarm.
+
+Every error a user can cause derives from :class:`DualArmError`; the command line turns each
+into one line on stderr and the exit code named by its ``exit_code`` (2 = bad input,
+1 = the problem has no feasible answer).
+"""
+
+from __future__ import annotations
+
+
+class DualArmError(Exception):
+    """Base class of every error dualarm raises on purpose."""
+
+    exit_code = 2
+
+
+class ScenarioError(DualArmError):
+    """A scenario file is malformed, incomplete or non-physical.
+
+    The message names the file, the key and the reason.
+    """
+
+    def __init__(self, source: str, key: str, reason: str) -> None:
+        self.source = source
+        self.key = key
+        self.reason = reason
+        where = f"{source}: " if source else ""
+        keypart = f"{key}: " if key else ""
+        super().__init__(f"{where}{keypart}{reason}")
+
+
+class UnreachableError(DualArmError):
+    """An object pose cannot be reached by an arm, violates a joint limit, or is singular."""
+
+    def __init__(self, arm: int, pose: object, reason: str) -> None:
+        self.arm = arm
+        self.pose = pose
+        self.reason = reason
+        super().__init__(f"arm {arm} at object pose z={_fmt(pose)}: {reason}")
+
+
+class InfeasibleError(DualArmError):
+    """The planning problem has no feasible answer inside its bounds."""
+
+    exit_code = 1
+
+
+class SimulationError(DualArmError):
+    """A simulation could not be carried out (bad duration, bad reference, ...)."""
+
+
+class OutputError(DualArmError):
+    """An output file cannot be written."""
+
+
+def _fmt(pose: object) -> str:
+    try:
+        return "[" + ", ".join(f"{float(v):.6g}" for v in pose) + "]"  # type: ignore[union-attr]
+    except TypeError:
+        return str(pose)

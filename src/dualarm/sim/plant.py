@@ -1,0 +1,44 @@
+"""The simulated robot: how it differs from the controller's model.
+
+The plant is the reduced closed-chain dynamics (see :mod:`dualarm.model.system`) with its own
+object and link mass scales, viscous joint friction, an initial pose error, seeded sensor noise
+on the measured q and q̇, an optional digital controller (sample period, zero-order hold) and
+torque saturation at the actuator limit. Everything defaults to the ideal case.
+Units: m, rad, s, kg, N m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dualarm.scenario import PlantParams, as_array
+
+NOISE_BLOCK = 1024
+
+
+def noise_sequence(plant: PlantParams, n_samples: int) -> np.ndarray:
+    """(n_samples, 12) measurement noise [q noise (6) rad, q̇ noise (6) rad/s], one row per
+    controller sample.
+
+    Drawn from ``plant.noise_seed`` in fixed blocks, so row k is the same whatever the length:
+    every candidate duration sees the same noise (common random numbers).
+    """
+    n_blocks = max(1, -(-int(n_samples) // NOISE_BLOCK))
+    rng = np.random.default_rng(plant.noise_seed)
+    raw = np.concatenate([rng.standard_normal((NOISE_BLOCK, 12)) for _ in range(n_blocks)])
+    scale = np.concatenate(
+        [np.full(6, plant.joint_angle_noise), np.full(6, plant.joint_velocity_noise)]
+    )
+    return raw[: max(1, int(n_samples))] * scale
+
+
+def control_steps(plant: PlantParams, dt: float) -> int:
+    """Integration steps per controller sample (0 = continuous control)."""
+    if plant.control_period <= 0:
+        return 0
+    return max(1, round(plant.control_period / dt))
+
+
+def friction(plant: PlantParams) -> np.ndarray:
+    """(6,) viscous joint friction coefficients [N m s/rad]."""
+    return as_array(plant.viscous_friction)

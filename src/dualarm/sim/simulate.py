@@ -1,0 +1,343 @@
+"""Closed-loop simulation: the controller (eq. 5-12) driving the plant, as a :class:`Rollout`.
+
+:func:`simulate` runs one reference, :func:`simulate_batch` many in parallel; both use the
+compiled RK4 kernel (:mod:`dualarm.sim.kernels`) with the scenario's step ``dt``. Samples are
+at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dualarm.errors import SimulationError
+from dualarm.model.arm import SINGULAR_TOL
+from dualarm.model.system import DualArmSystem
+from dualarm.scenario import Scenario, as_array
+from dualarm.sim import kernels
+from dualarm.sim.plant import control_steps, friction, noise_sequence
+from dualarm.trajectory.polynomial import Trajectory
+
+KIND_NAMES = ("joint_angle", "joint_velocity", "torque")
+
+
+@dataclass(frozen=True, eq=False)
+class Rollout:
+    """One closed-loop run. Arrays have one row per sample.
+
+    t (N,) [s]; z, zd (N, 3) object pose and velocity; z_ref, zd_ref, zdd_ref (N, 3) reference;
+    e_p (N, 3) = z_ref - z; q, qd (N, 6) joint angles [rad] and velocities [rad/s] of the plant;
+    tau (N, 6) controller output [N m] (the command in effect); tau_applied (N, 6) after
+    saturation; wrench (N, 6) each arm's wrench on the object (f_x, f_y, m) in the base frame;
+    contact (N, 2, 3) the same as (normal f, tangential λ, moment m); V (N,) eq. 13.
+    """
+
+    scenario: str
+    trajectory: Trajectory
+    t: np.ndarray
+    z: np.ndarray
+    zd: np.ndarray
+    z_ref: np.ndarray
+    zd_ref: np.ndarray
+    zdd_ref: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    tau_applied: np.ndarray
+    wrench: np.ndarray
+    contact: np.ndarray
+    V: np.ndarray
+    status_code: int
+    limits: dict[str, np.ndarray] = field(repr=False)
+
+    @property
+    def e_p(self) -> np.ndarray:
+        """(N, 3) tracking error z_ref - z (eq. 5)."""
+        return self.z_ref - self.z
+
+    @property
+    def status(self) -> str:
+        return kernels.STATUS_TEXT[self.status_code]
+
+    @property
+    def completed(self) -> bool:
+        """True when the run reached its end time."""
+        return self.status_code == kernels.OK
+
+    def plot(self, out_dir: str, prefix: str = "") -> list[str]:
+        """Write the standard figures into ``out_dir``; returns the file names."""
+        from dualarm.report.figures import rollout_figures
+
+        return rollout_figures(self, out_dir, prefix=prefix)
+
+
+@dataclass(frozen=True)
+class BatchMargins:
+    """Constraint tracking from the kernel, for a batch of B rollouts.
+
+    margin (B, 3, 6): per kind (joint angle [rad], velocity, torque [normalised]) and joint the
+    smallest margin; index (B, 3, 6): sample where it occurred; value (B, 3, 6): the joint angle,
+    velocity or torque there; status (B,); samples (B,) samples evaluated; t0, dt (B,) to turn
+    indices into times.
+    """
+
+    margin: np.ndarray
+    index: np.ndarray
+    value: np.ndarray
+    status: np.ndarray
+    samples: np.ndarray
+    times: np.ndarray
+
+
+class ClosedLoop:
+    """The compiled closed loop of one scenario, with its packed parameters cached."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+        self.model = DualArmSystem(scenario)
+        self.plant_model = DualArmSystem.plant(scenario)
+        self.geo = pack_geometry(self.model)
+        self.dyn_c = pack_dynamics(self.model)
+        self.dyn_p = pack_dynamics(self.plant_model)
+        p = scenario.plant
+        self.fric = friction(p)
+        c = scenario.controller
+        self.gains = np.concatenate([as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force)])
+        m = self.model
+        self.lim = np.stack([m.joint_min, m.joint_max, m.velocity_max, m.torque_max])
+        self.dt = scenario.simulation.dt
+        self.every = control_steps(p, self.dt)
+        self.q_ref = m.start_configuration
+        self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
+        self.zd_start = as_array(scenario.task.start_velocity)
+        self._noise = np.zeros((1, 12))
+
+    def _noise_for(self, n_samples: int) -> np.ndarray:
+        p = self.scenario.plant
+        if not p.has_noise:
+            return self._noise
+        if self._noise.shape[0] < n_samples:
+            self._noise = noise_sequence(p, max(n_samples, 2 * self._noise.shape[0]))
+        return self._noise
+
+    def n_samples(self, t0: float, t_end: float) -> int:
+        span = t_end - t0
+        n_full = int(np.floor(span / self.dt + 1e-9))
+        return n_full + 1 + (1 if span - n_full * self.dt > 1e-12 * max(1.0, span) else 0)
+
+    def times(self, t0: float, t_end: float) -> np.ndarray:
+        n = self.n_samples(t0, t_end)
+        t = t0 + self.dt * np.arange(n, dtype=float)
+        t[-1] = min(t[-1], t_end)
+        return t
+
+    def run(
+        self,
+        trajectories: Sequence[Trajectory],
+        t_end: Sequence[float] | float | None = None,
+        *,
+        record: bool = True,
+        stop_on_violation: bool = False,
+    ) -> tuple[BatchMargins, dict[str, np.ndarray] | None]:
+        """Simulate every reference; returns the margins and, when ``record``, the arrays."""
+        trajs = list(trajectories)
+        if not trajs:
+            raise SimulationError("no trajectory to simulate")
+        nb = len(trajs)
+        t0 = np.array([tr.t0 for tr in trajs])
+        if t_end is None:
+            ends = np.array([tr.breaks[-1] for tr in trajs], dtype=float)
+        else:
+            ends = np.broadcast_to(np.asarray(t_end, dtype=float), (nb,)).copy()
+        if not np.all(np.isfinite(ends)) or np.any(ends <= t0):
+            raise SimulationError(f"end time must be finite and after the start, got {ends}")
+        P = max(len(tr.coefs) for tr in trajs)
+        K = max(tr.coefs.shape[-1] for tr in trajs)
+        breaks = np.zeros((nb, P + 1))
+        coefs = np.zeros((nb, P, 3, K))
+        n_pieces = np.zeros(nb, dtype=np.int64)
+        for b, tr in enumerate(trajs):
+            n = len(tr.coefs)
+            n_pieces[b] = n
+            breaks[b, : n + 1] = tr.breaks
+            coefs[b, :n, :, : tr.coefs.shape[-1]] = tr.coefs
+        n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
+        noisy = self.scenario.plant.has_noise
+        noise = self._noise_for(n_max) if noisy else self._noise
+        opts = np.zeros((nb, 8))
+        opts[:, 0] = self.dt
+        opts[:, 1] = self.every
+        opts[:, 2] = float(self.scenario.plant.torque_saturation)
+        opts[:, 3] = float(stop_on_violation)
+        opts[:, 4] = float(noisy)
+        opts[:, 5] = float(record)
+        opts[:, 6] = SINGULAR_TOL
+        opts[:, 7] = ends
+        rb, rn = (nb, n_max) if record else (1, 1)
+        rec = {
+            "z": np.full((rb, rn, 3), np.nan),
+            "zd": np.full((rb, rn, 3), np.nan),
+            "q": np.full((rb, rn, 6), np.nan),
+            "qd": np.full((rb, rn, 6), np.nan),
+            "tau": np.full((rb, rn, 6), np.nan),
+            "tau_applied": np.full((rb, rn, 6), np.nan),
+            "wrench": np.full((rb, rn, 6), np.nan),
+            "V": np.full((rb, rn), np.nan),
+        }
+        marg = np.empty((nb, 3, 6))
+        idx = np.empty((nb, 3, 6), dtype=np.int64)
+        val = np.empty((nb, 3, 6))
+        info = np.zeros((nb, 2), dtype=np.int64)
+        z0 = np.broadcast_to(self.z_start, (nb, 3)).copy()
+        zd0 = np.broadcast_to(self.zd_start, (nb, 3)).copy()
+        kernels.rollout_batch(
+            self.geo,
+            self.dyn_c,
+            self.dyn_p,
+            self.fric,
+            self.gains,
+            self.lim,
+            opts,
+            n_pieces,
+            breaks,
+            coefs,
+            z0,
+            zd0,
+            self.q_ref,
+            noise,
+            rec["z"],
+            rec["zd"],
+            rec["q"],
+            rec["qd"],
+            rec["tau"],
+            rec["tau_applied"],
+            rec["wrench"],
+            rec["V"],
+            marg,
+            idx,
+            val,
+            info,
+        )
+        times = t0[:, None, None] + self.dt * idx
+        times = np.minimum(times, ends[:, None, None])
+        bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
+        return bm, (rec if record else None)
+
+
+def pack_geometry(system: DualArmSystem) -> np.ndarray:
+    """(2, 10) kernel geometry of both arms (layout in :mod:`dualarm.sim.kernels`)."""
+    geo = np.zeros((2, 10))
+    for i, arm in enumerate(system.arms):
+        if arm.n != 3:
+            raise SimulationError("the compiled simulator needs 3-link arms")
+        geo[i, 0:2] = arm.base
+        geo[i, 2:5] = arm.lengths
+        geo[i, 5:7] = system.grasp.points[i]
+        geo[i, 7] = np.cos(system.grasp.angles[i])
+        geo[i, 8] = np.sin(system.grasp.angles[i])
+        geo[i, 9] = system.elbows[i]
+    return geo
+
+
+def pack_dynamics(system: DualArmSystem) -> np.ndarray:
+    """(39,) kernel dynamic parameters of a model (layout in :mod:`dualarm.sim.kernels`)."""
+    dyn = np.zeros(39)
+    for i, arm in enumerate(system.arms):
+        b = 18 * i
+        dyn[b : b + 9] = arm.M.ravel()
+        dyn[b + 9 : b + 12] = arm.inertias
+        dyn[b + 12 : b + 15] = arm.rotors
+        dyn[b + 15 : b + 18] = arm.gravity * arm.mu
+    body = system.body
+    dyn[36:39] = body.mass, body.inertia, body.mass * body.gravity
+    return dyn
+
+
+_LOOPS: dict[int, ClosedLoop] = {}
+
+
+def closed_loop(scenario: Scenario) -> ClosedLoop:
+    """The (cached) compiled closed loop of ``scenario``."""
+    key = id(scenario)
+    loop = _LOOPS.get(key)
+    if loop is None or loop.scenario is not scenario:
+        loop = ClosedLoop(scenario)
+        _LOOPS.clear()
+        _LOOPS[key] = loop
+    return loop
+
+
+def simulate_batch(
+    scenario: Scenario,
+    trajectories: Sequence[Trajectory],
+    *,
+    t_end: Sequence[float] | float | None = None,
+    stop_on_violation: bool = False,
+) -> list[Rollout]:
+    """Simulate a batch of references in parallel; one :class:`Rollout` each."""
+    loop = closed_loop(scenario)
+    bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
+    assert rec is not None
+    out = []
+    m = loop.model
+    limits = {
+        "joint_min": m.joint_min,
+        "joint_max": m.joint_max,
+        "velocity_max": m.velocity_max,
+        "torque_max": m.torque_max,
+    }
+    for b, tr in enumerate(trajectories):
+        n = int(bm.samples[b])
+        end = (
+            tr.breaks[-1]
+            if t_end is None
+            else float(np.broadcast_to(t_end, (len(trajectories),))[b])
+        )
+        t = loop.times(tr.t0, end)[:n]
+        zr, zdr, zddr = tr.evaluate(t)
+        W = rec["wrench"][b, :n]
+        z = rec["z"][b, :n]
+        out.append(
+            Rollout(
+                scenario=scenario.name,
+                trajectory=tr,
+                t=t,
+                z=z,
+                zd=rec["zd"][b, :n],
+                z_ref=zr,
+                zd_ref=zdr,
+                zdd_ref=zddr,
+                q=rec["q"][b, :n],
+                qd=rec["qd"][b, :n],
+                tau=rec["tau"][b, :n],
+                tau_applied=rec["tau_applied"][b, :n],
+                wrench=W,
+                contact=m.contact_frame_wrenches(z, W),
+                V=rec["V"][b, :n],
+                status_code=int(bm.status[b]),
+                limits=limits,
+            )
+        )
+    return out
+
+
+def simulate(
+    scenario: Scenario,
+    trajectory: Trajectory,
+    *,
+    t_end: float | None = None,
+    stop_on_violation: bool = False,
+) -> Rollout:
+    """Simulate the closed loop of ``scenario`` tracking ``trajectory`` (eq. 5-12 + plant).
+
+    Parameters
+    ----------
+    t_end : end time [s]; default the trajectory's end (the reference then rests at the goal,
+        so a later end shows the settling)
+    stop_on_violation : stop at the first sample that breaks a limit of eq. 19
+    """
+    return simulate_batch(scenario, [trajectory], t_end=t_end, stop_on_violation=stop_on_violation)[
+        0
+    ]
