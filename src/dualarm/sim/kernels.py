@@ -832,3 +832,45 @@ def rollout_batch(
             marg_val[b],
             info[b],
         )
+
+
+@njit(cache=True)
+def inverse_dynamics_path(geo, dyn, z, zd, zdd, q_ref, tol, q, qd, tau, status):
+    """Inverse dynamics with minimum-norm force distribution along a path (the open loop).
+
+    For each row k of z, ż, z̈ (N, 3): joint angles q (unwrapped sample to sample from q_ref),
+    q̇ = A ż and τ = H q̈ + C q̇ + G + J_Bᵀ E⁺ (H_z z̈ + g_z), the controller of eq. 12 at zero
+    tracking error. status[0] = first failing row's code, status[1] = that row (-1: none).
+    """
+    cs = np.empty((2, 3, 2))
+    cd = np.empty((2, 3))
+    sd = np.empty((2, 3))
+    J = np.empty((2, 3, 3))
+    Ji = np.empty((2, 3, 3))
+    A = np.empty((6, 3))
+    B = np.empty((6, 3))
+    qdk = np.empty(6)
+    phid = np.empty((2, 3))
+    r = np.empty((2, 2))
+    w = np.empty(64)
+    gains = np.zeros(11)
+    q_prev = q_ref.copy()
+    qk = np.empty(6)
+    tk = np.empty(6)
+    status[0] = 0
+    status[1] = -1
+    for k in range(z.shape[0]):
+        st = _kinematics(z[k], zd[k], geo, tol, cs, cd, sd, J, Ji, A, B, qdk, phid, r)
+        if st != 0:
+            status[0] = st
+            status[1] = k
+            return
+        _angles(cs, q_prev, qk)
+        _controller(
+            z[k], zd[k], z[k], zd[k], zdd[k], dyn, gains, cs, cd, sd, J, A, B, phid, r, tk, w
+        )
+        for j in range(6):
+            q_prev[j] = qk[j]
+            q[k, j] = qk[j]
+            qd[k, j] = qdk[j]
+            tau[k, j] = tk[j]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dualarm.errors import SimulationError
+from dualarm.scenario import Scenario
 
 KINDS = ("cubic", "quintic")
 
@@ -142,7 +143,7 @@ def polynomial_trajectory(
     return Trajectory(kind, np.array([t0, t0 + float(duration)]), c[None])
 
 
-def task_trajectory(scenario, kind: str, duration: float) -> Trajectory:
+def task_trajectory(scenario: Scenario, kind: str, duration: float) -> Trajectory:
     """The scenario's task (start, goal and boundary derivatives) as a ``kind`` polynomial."""
     task = scenario.task
     return polynomial_trajectory(

@@ -1,0 +1,5 @@
+"""``python -m dualarm``."""
+
+from dualarm.cli import main
+
+main()

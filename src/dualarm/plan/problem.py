@@ -1,0 +1,279 @@
+"""The planning problem: a batch of durations T_f -> objective (eq. 18) and margins (eq. 19).
+
+``loop = "closed"`` (the paper's method): each candidate reference is simulated on the plant
+with the controller in the loop, and the controller's torques and the measured joint motion
+are checked at every simulation step. ``loop = "open"`` (what the paper calls previous
+studies): the torques are the inverse dynamics of the ideal reference. For rest-to-rest
+polynomials the open loop is evaluated in closed form along the fixed path: the torque is
+τ(u) = G̃(u) + D(u) / T² and the joint velocity V(u) / T, with u = (t - t0) / T (DESIGN.md §9).
+Units: s, rad, rad/s, N m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dualarm.errors import DualArmError, SimulationError, UnreachableError
+from dualarm.model.arm import SINGULAR_TOL
+from dualarm.plan.constraints import Margins, limits_array, margins_of
+from dualarm.scenario import Scenario, as_array
+from dualarm.sim import kernels
+from dualarm.sim.simulate import ClosedLoop, closed_loop
+from dualarm.trajectory.polynomial import KINDS, Trajectory, polynomial_trajectory, task_trajectory
+
+LOOPS = ("closed", "open")
+PROFILE_POINTS = 20001
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """One candidate duration [s] and its constraint margins."""
+
+    duration: float
+    margins: Margins
+
+    @property
+    def feasible(self) -> bool:
+        return self.margins.feasible
+
+    @property
+    def violation(self) -> float:
+        return self.margins.violation
+
+
+def is_rest_to_rest(scenario: Scenario) -> bool:
+    """True when the task starts and ends at rest (zero boundary velocities and accelerations)."""
+    t = scenario.task
+    return not any(
+        np.any(as_array(v))
+        for v in (t.start_velocity, t.goal_velocity, t.start_acceleration, t.goal_acceleration)
+    )
+
+
+class PathProfile:
+    """The open loop of a rest-to-rest polynomial along its fixed path, in closed form.
+
+    On a grid of u ∈ [0, 1]: joint angles q(u), static torque G̃(u) (gravity through the
+    minimum-norm distribution), dynamic part D(u) (torque at T = 1 minus G̃), and joint
+    velocity V(u) at T = 1.
+    """
+
+    def __init__(self, scenario: Scenario, kind: str, n: int = PROFILE_POINTS) -> None:
+        self.scenario = scenario
+        self.kind = kind
+        self.loop = closed_loop(scenario)
+        self.limits = limits_array(self.loop.model)
+        task = scenario.task
+        self.z0 = as_array(task.start)
+        self.delta = as_array(task.goal) - self.z0
+        self.unit = polynomial_trajectory(kind, np.zeros(3), np.ones(3), 1.0)
+        self.u = np.linspace(0.0, 1.0, n)
+        self.q, self.G, self.D, self.V = self._at(self.u)
+
+    def _at(self, u: np.ndarray) -> tuple[np.ndarray, ...]:
+        s, sd, sdd = (a[:, 0] for a in self.unit.evaluate(u))
+        z = self.z0 + self.delta * s[:, None]
+        zd = self.delta * sd[:, None]
+        zdd = self.delta * sdd[:, None]
+        zero = np.zeros_like(z)
+        q, _, G = path_inverse_dynamics(self.loop, z, zero, zero)
+        _, V, tau1 = path_inverse_dynamics(self.loop, z, zd, zdd)
+        return q, G, tau1 - G, V
+
+    def margins(self, T: float) -> Margins:
+        """Open-loop margins at duration T: on the grid, minima refined by parabolic fits."""
+        tau = self.G + self.D / T**2
+        qd = self.V / T
+        m = margins_of(self.u * T, self.q, qd, tau, self.limits)
+        margin = m.margin.copy()
+        for i, vals in (
+            (1, 1.0 - np.abs(qd) / self.limits[2]),
+            (2, 1.0 - np.abs(tau) / self.limits[3]),
+        ):
+            k = np.argmin(vals, axis=0)
+            for j in range(6):
+                margin[i, j] = min(margin[i, j], _parabola_min(vals[:, j], int(k[j])))
+        return Margins(margin, m.time, m.value, self.limits)
+
+    def required_duration(self) -> tuple[float, str, int, float]:
+        """The smallest feasible T: (T*, kind, joint index 0-5, u at the binding point).
+
+        Raises UnreachableError (joint angles) or DualArmError (static torque) when no
+        duration is feasible.
+        """
+        qm = np.minimum(self.q - self.limits[0], self.limits[1] - self.q)
+        if qm.min() < 0:
+            k, j = np.unravel_index(int(np.argmin(qm)), qm.shape)
+            arm, jj = divmod(int(j), 3)
+            raise UnreachableError(
+                arm + 1,
+                self.z0 + self.delta * self.unit.evaluate(self.u[k])[0],
+                f"joint limit on the path at u = {self.u[k]:.4f}: θ_{arm + 1}{jj + 1} = "
+                f"{self.q[k, j]:.4g} rad outside [{self.limits[0, j]:g}, {self.limits[1, j]:g}]",
+            )
+        req_tau = _required_torque_T(self.G, self.D, self.limits[3])
+        if not np.all(np.isfinite(req_tau)):
+            k, j = np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape)
+            raise DualArmError(
+                f"no duration is feasible: the static torque of arm {j // 3 + 1} joint "
+                f"{j % 3 + 1} at u = {self.u[k]:.4f} is {self.G[k, j]:.4g} N m, beyond the "
+                f"limit {self.limits[3, j]:g} N m"
+            )
+        req_vel = np.abs(self.V) / self.limits[2]
+        best = (0.0, "torque", 0, 0.0)
+        for name, req in (("torque", req_tau), ("joint_velocity", req_vel)):
+            for j in range(6):
+                k = int(np.argmax(req[:, j]))
+                T, u = self._polish(name, j, k)
+                if T > best[0]:
+                    best = (T, name, j, u)
+        return best
+
+    def _polish(self, name: str, j: int, k: int) -> tuple[float, float]:
+        """Maximise the required duration of (kind, joint) near grid point k, exactly."""
+        from scipy.optimize import minimize_scalar
+
+        lo = self.u[max(k - 1, 0)]
+        hi = self.u[min(k + 1, len(self.u) - 1)]
+
+        def required(u: float) -> float:
+            _, G, D, V = self._at(np.array([u]))
+            if name == "torque":
+                return float(_required_torque_T(G, D, self.limits[3])[0, j])
+            return float(abs(V[0, j]) / self.limits[2, j])
+
+        grid_value = required(self.u[k])
+        res = minimize_scalar(
+            lambda u: -required(u), bounds=(lo, hi), method="bounded", options={"xatol": 1e-13}
+        )
+        if -res.fun > grid_value:
+            return float(-res.fun), float(res.x)
+        return grid_value, float(self.u[k])
+
+
+def _required_torque_T(G: np.ndarray, D: np.ndarray, tmax: np.ndarray) -> np.ndarray:
+    """Smallest T with |G + D/T²| <= τ_max at each point (0 when no dynamic torque, inf when
+    the static torque alone exceeds the limit)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        room = np.where(D > 0, tmax - G, tmax + G)
+        T = np.sqrt(np.abs(D) / room)
+    T = np.where(np.abs(D) == 0, 0.0, T)
+    return np.where(np.abs(G) > tmax, np.inf, np.where(room <= 0, np.inf, T))
+
+
+def _parabola_min(v: np.ndarray, k: int) -> float:
+    """Minimum of the parabola through v[k-1], v[k], v[k+1] (v[k] at the ends)."""
+    if k <= 0 or k >= len(v) - 1:
+        return float(v[k])
+    a, b, c = v[k - 1], v[k], v[k + 1]
+    den = a - 2 * b + c
+    if den <= 0:
+        return float(b)
+    return float(b - (a - c) ** 2 / (8 * den))
+
+
+def path_inverse_dynamics(
+    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, q̇, τ) (N, 6) of the minimum-norm inverse dynamics along (z, ż, z̈) (N, 3), compiled.
+
+    Raises UnreachableError where the path leaves an arm's workspace or is singular.
+    """
+    n = len(z)
+    q = np.empty((n, 6))
+    qd = np.empty((n, 6))
+    tau = np.empty((n, 6))
+    status = np.zeros(2, dtype=np.int64)
+    z = np.ascontiguousarray(z, dtype=float)
+    kernels.inverse_dynamics_path(
+        loop.geo,
+        loop.dyn_c,
+        z,
+        np.ascontiguousarray(zd, float),
+        np.ascontiguousarray(zdd, float),
+        loop.q_ref,
+        SINGULAR_TOL,
+        q,
+        qd,
+        tau,
+        status,
+    )
+    if status[0] != 0:
+        loop.model.raw_joint_angles(z[status[1]])  # raises the precise UnreachableError
+        raise SimulationError(
+            f"inverse dynamics failed at sample {status[1]}: {kernels.STATUS_TEXT[int(status[0])]}"
+        )
+    return q, qd, tau
+
+
+class DurationProblem:
+    """Maps a batch of durations to objective and margins for one scenario and polynomial kind.
+
+    Parameters
+    ----------
+    loop : "closed" (controller and plant simulated) or "open" (inverse dynamics of the
+        reference)
+    """
+
+    def __init__(self, scenario: Scenario, kind: str, loop: str = "closed") -> None:
+        if kind not in KINDS:
+            raise DualArmError(f"trajectory must be one of {', '.join(KINDS)}, got {kind!r}")
+        if loop not in LOOPS:
+            raise DualArmError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
+        self.scenario = scenario
+        self.kind = kind
+        self.loop = loop
+        self.evaluations = 0
+        self.sim = closed_loop(scenario)
+        self.limits = limits_array(self.sim.model)
+        self._profile: PathProfile | None = None
+
+    @property
+    def profile(self) -> PathProfile:
+        """The closed-form open loop (rest-to-rest tasks only)."""
+        if self._profile is None:
+            if not is_rest_to_rest(self.scenario):
+                raise DualArmError(
+                    "the closed-form open loop needs a rest-to-rest task "
+                    "(zero boundary velocities and accelerations)"
+                )
+            self._profile = PathProfile(self.scenario, self.kind)
+        return self._profile
+
+    def trajectory(self, duration: float) -> Trajectory:
+        return task_trajectory(self.scenario, self.kind, duration)
+
+    def evaluate(self, durations: np.ndarray | list[float]) -> list[Evaluation]:
+        """Margins of each candidate duration [s]; the closed loop simulates them as one batch."""
+        T = np.atleast_1d(np.asarray(durations, dtype=float))
+        if not np.all(np.isfinite(T)) or np.any(T <= 0):
+            raise DualArmError(f"durations must be finite and > 0 s, got {T}")
+        self.evaluations += len(T)
+        if self.loop == "open":
+            if is_rest_to_rest(self.scenario):
+                return [Evaluation(float(d), self.profile.margins(float(d))) for d in T]
+            return [Evaluation(float(d), self._open_sampled(float(d))) for d in T]
+        trajs = [self.trajectory(float(d)) for d in T]
+        bm, _ = self.sim.run(trajs, record=False)
+        out = []
+        for b, d in enumerate(T):
+            st = int(bm.status[b])
+            reason = "" if st == 0 else kernels.STATUS_TEXT[st]
+            m = Margins(bm.margin[b], bm.times[b], bm.value[b], self.limits, st, reason)
+            out.append(Evaluation(float(d), m))
+        return out
+
+    def _open_sampled(self, duration: float) -> Margins:
+        tr = self.trajectory(duration)
+        t = self.sim.times(tr.t0, tr.breaks[-1])
+        z, zd, zdd = tr.evaluate(t)
+        try:
+            q, qd, tau = path_inverse_dynamics(self.sim, z, zd, zdd)
+        except UnreachableError as exc:
+            nan = np.full((3, 6), np.nan)
+            return Margins(
+                np.full((3, 6), -np.inf), nan, nan, self.limits, kernels.WORKSPACE, str(exc)
+            )
+        return margins_of(t, q, qd, tau, self.limits)
