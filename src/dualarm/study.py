@@ -75,7 +75,30 @@ def run_case(
     ga = optimize(sc, kind, "ga", "closed", seed, callback=callback)
     bis = optimize(sc, kind, "bisect", "closed")
     ex = optimize(sc, kind, "exact", "open")
-    return StudyCase(sc, kind, ga, bis, ex, simulate(sc, ga.reference), simulate(sc, ex.reference))
+    return StudyCase(
+        sc,
+        kind,
+        ga,
+        bis,
+        ex,
+        simulate(sc, ga.reference),
+        simulate(sc, ex.reference),
+        extras={"bound": time_optimal_bound_cached(sc)},
+    )
+
+
+_BOUNDS: dict[int, dict[str, Any]] = {}
+
+
+def time_optimal_bound_cached(sc: Scenario) -> dict[str, Any]:
+    """The toppra bound of the scenario's path (same for both kinds), with its closed-loop check."""
+    from dualarm.plan.bound import closed_loop_check, time_optimal_bound
+
+    key = id(sc)
+    if key not in _BOUNDS:
+        b = time_optimal_bound(sc)
+        _BOUNDS[key] = {**b.to_dict(), "closed_loop": closed_loop_check(sc, b)}
+    return _BOUNDS[key]
 
 
 def run_study(
