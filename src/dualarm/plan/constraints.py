@@ -49,7 +49,8 @@ class Binding:
         unit = {"joint_angle": "rad", "joint_velocity": "rad/s", "torque": "N m"}[self.kind]
         return (
             f"{self.kind.replace('_', ' ')} of arm {self.arm} joint {self.joint} at "
-            f"t = {self.time:.4g} s: {self.value:.5g} {unit} (limit {self.limit:.5g})"
+            f"t = {self.time:.4g} s: {self.value:.5g} {unit} (limit "
+            f"{'' if self.kind == 'joint_angle' else '±'}{self.limit:.5g})"
         )
 
 
@@ -93,9 +94,8 @@ class Margins:
         if i == 0:  # the nearer bound
             lo, hi = self.limits[0, j], self.limits[1, j]
             limit = float(lo if value - lo < hi - value else hi)
-        else:
-            lim = float(self.limits[i + 1, j])
-            limit = lim if value >= 0 else -lim
+        else:  # symmetric limits: the magnitude, as in DESIGN.md §6
+            limit = float(self.limits[i + 1, j])
         return Binding(
             KINDS[i],
             int(j // 3 + 1),
