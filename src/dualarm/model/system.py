@@ -108,7 +108,7 @@ class DualArmSystem:
                 raise UnreachableError(
                     i + 1,
                     _pose_at(z, k),
-                    f"out of reach: its wrist point would need cos θ_{i + 1}2 = {c2[k]:.4g} "
+                    f"out of reach: its wrist point would need cos θ_{i + 1}2 = {c2[k]:.6f} "
                     f"(reach of links 1-2 is {abs(l1 - l2):.3g} to {l1 + l2:.3g} m)",
                 )
             s2 = np.sqrt(np.maximum(0.0, 1.0 - c2**2))

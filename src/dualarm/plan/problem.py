@@ -208,6 +208,35 @@ def path_inverse_dynamics(
     return q, qd, tau
 
 
+PATH_CHECK_POINTS = 2001
+
+
+def check_path(scenario: Scenario, n: int = PATH_CHECK_POINTS) -> None:
+    """Check the straight path from start to goal before any search.
+
+    Raises
+    ------
+    UnreachableError : the start or goal, or a pose midway, is out of an arm's reach or singular
+        (bad input)
+    InfeasibleError : the path itself leaves the joint limits, so no duration can be feasible
+    """
+    from dualarm.errors import InfeasibleError
+    from dualarm.model.system import DualArmSystem
+
+    system = DualArmSystem(scenario)
+    z0, zf = as_array(scenario.task.start), as_array(scenario.task.goal)
+    _ = system.start_configuration  # raises when the start is outside the joint limits
+    path = z0 + np.linspace(0.0, 1.0, n)[:, None] * (zf - z0)
+    q = system.joint_angles(path)
+    try:
+        system.check_joint_limits(path, q)
+    except UnreachableError as exc:
+        raise InfeasibleError(
+            f"no duration can be feasible: the path from start to goal "
+            f"leaves the joint limits ({exc})"
+        ) from None
+
+
 class DurationProblem:
     """Maps a batch of durations to objective and margins for one scenario and polynomial kind.
 
@@ -226,6 +255,8 @@ class DurationProblem:
         self.kind = kind
         self.loop = loop
         self.evaluations = 0
+        if is_rest_to_rest(scenario):
+            check_path(scenario)
         self.sim = closed_loop(scenario)
         self.limits = limits_array(self.sim.model)
         self._profile: PathProfile | None = None

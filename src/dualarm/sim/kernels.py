@@ -29,10 +29,12 @@ import numpy as np
 from numba import njit, prange
 
 OK, VIOLATION, DIVERGED, WORKSPACE, SINGULAR = 0, 1, 2, 3, 4
+DIVERGENCE_SPEED = 1e3
+"""Object speed [m/s or rad/s] taken as a diverged integration."""
 STATUS_TEXT = {
     OK: "ok",
     VIOLATION: "stopped at the first limit violation",
-    DIVERGED: "the simulation diverged (non-finite state)",
+    DIVERGED: "the simulation diverged (non-finite state or an object speed above 1000 m/s)",
     WORKSPACE: "the object left an arm's workspace (inverse kinematics has no solution)",
     SINGULAR: "an arm reached a singular configuration",
 }
@@ -597,7 +599,8 @@ def rollout_one(
     for k in range(n_steps + 1):
         # ---- evaluate the sample point
         for a in range(3):
-            if not (math.isfinite(z[a]) and math.isfinite(zd[a])):
+            # non-finite, or an object speed no robot reaches: the integration diverged
+            if not (math.isfinite(z[a]) and abs(zd[a]) < DIVERGENCE_SPEED):
                 status = 2
         if status != 0:
             break
