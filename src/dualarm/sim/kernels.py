@@ -8,8 +8,8 @@ algebraically from the closed-form inverse kinematics. Tests compare it with the
 integrated by scipy.
 
 Array layouts (all float64):
-- ``geo`` (2, 10): per arm base x, base y, l1, l2, l3, grasp x, grasp y, cos and sin of the
-  grasp angle, elbow sign.
+- ``geo`` (2, 11): per arm base x, base y, l1, l2, l3, grasp x, grasp y, cos and sin of the
+  grasp angle, elbow sign, and 2π times the whole turns of φ_3 - grasp angle - θ at the start.
 - ``dyn`` (39,): per arm (offset 18 i) the 3x3 coupling M row-major, link inertias (3), rotor
   inertias (3), g·μ (3); then object mass, inertia, mass·g. One for the controller's model,
   one for the plant.
@@ -440,7 +440,6 @@ def _contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid,
 @njit(cache=True)
 def _estimate(qm, qdm, geo, zh, zdh):
     """Object state from measured joints: forward kinematics of each arm, averaged."""
-    th0 = 0.0
     for k in range(3):
         zh[k] = 0.0
         zdh[k] = 0.0
@@ -460,14 +459,11 @@ def _estimate(qm, qdm, geo, zh, zdh):
         ey = by + l1 * s1 + l2 * s2 + l3 * s3
         vx = -(l1 * s1 * w1 + l2 * s2 * w2 + l3 * s3 * w3)
         vy = l1 * c1 * w1 + l2 * c2 * w2 + l3 * c3 * w3
-        # θ = φ3 - grasp angle; r = R(θ) g
+        # θ = φ3 - grasp angle - the whole turns the joint angles carried at the start: the
+        # measured angles are multi-turn, so θ is too (never re-wrapped)
         ct = c3 * cga + s3 * sga
         st = s3 * cga - c3 * sga
-        th = math.atan2(st, ct)
-        if i == 0:
-            th0 = th
-        else:
-            th = th0 + _wrap(th - th0)
+        th = p3 - math.atan2(sga, cga) - geo[i, 10]
         rx = ct * gx - st * gy
         ry = st * gx + ct * gy
         zh[0] += 0.5 * (ex - rx)

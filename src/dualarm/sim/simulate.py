@@ -79,8 +79,8 @@ class BatchMargins:
 
     margin (B, 3, 6): per kind (joint angle [rad], velocity, torque [normalised]) and joint the
     smallest margin; index (B, 3, 6): sample where it occurred; value (B, 3, 6): the joint angle,
-    velocity or torque there; status (B,); samples (B,) samples evaluated; t0, dt (B,) to turn
-    indices into times.
+    velocity or torque there; status (B,); samples (B,) samples evaluated; times (B, 3, 6) the
+    time of each index [s].
     """
 
     margin: np.ndarray
@@ -227,8 +227,10 @@ class ClosedLoop:
 
 
 def pack_geometry(system: DualArmSystem) -> np.ndarray:
-    """(2, 10) kernel geometry of both arms (layout in :mod:`dualarm.sim.kernels`)."""
-    geo = np.zeros((2, 10))
+    """(2, 11) kernel geometry of both arms (layout in :mod:`dualarm.sim.kernels`)."""
+    geo = np.zeros((2, 11))
+    q0 = system.start_configuration
+    th0 = system.scenario.task.start[2]
     for i, arm in enumerate(system.arms):
         if arm.n != 3:
             raise SimulationError("the compiled simulator needs 3-link arms")
@@ -238,6 +240,8 @@ def pack_geometry(system: DualArmSystem) -> np.ndarray:
         geo[i, 7] = np.cos(system.grasp.angles[i])
         geo[i, 8] = np.sin(system.grasp.angles[i])
         geo[i, 9] = system.elbows[i]
+        phi3 = float(np.sum(q0[3 * i : 3 * i + 3]))
+        geo[i, 10] = 2 * np.pi * np.round((phi3 - system.grasp.angles[i] - th0) / (2 * np.pi))
     return geo
 
 
