@@ -71,6 +71,23 @@ def _ref_eval(breaks, coefs, t, zr, zrd, zrdd):
 
 
 @njit(cache=True)
+def _kinematics_buffers():
+    """Work arrays filled by :func:`_kinematics`: cs, cd, sd, J, Ji, A, B, q̇, φ̇, r."""
+    return (
+        np.empty((2, 3, 2)),
+        np.empty((2, 3)),
+        np.empty((2, 3)),
+        np.empty((2, 3, 3)),
+        np.empty((2, 3, 3)),
+        np.empty((6, 3)),
+        np.empty((6, 3)),
+        np.empty(6),
+        np.empty((2, 3)),
+        np.empty((2, 2)),
+    )
+
+
+@njit(cache=True)
 def _kinematics(z, zd, geo, sing_tol, cs, cd, sd, J, Ji, A, B, qd, phid, r):
     """Closed-chain kinematics at object state (z, ż).
 
@@ -541,27 +558,9 @@ def rollout_one(
     last = span - n_full * dt
     n_steps = n_full + (1 if last > 1e-12 * max(1.0, span) else 0)
 
-    cs = np.empty((2, 3, 2))
-    cd = np.empty((2, 3))
-    sd = np.empty((2, 3))
-    J = np.empty((2, 3, 3))
-    Ji = np.empty((2, 3, 3))
-    A = np.empty((6, 3))
-    B = np.empty((6, 3))
-    qd = np.empty(6)
-    phid = np.empty((2, 3))
-    r = np.empty((2, 2))
+    cs, cd, sd, J, Ji, A, B, qd, phid, r = _kinematics_buffers()
     # the controller's own kinematics when it sees a noisy estimate
-    cs2 = np.empty((2, 3, 2))
-    cd2 = np.empty((2, 3))
-    sd2 = np.empty((2, 3))
-    J2 = np.empty((2, 3, 3))
-    Ji2 = np.empty((2, 3, 3))
-    A2 = np.empty((6, 3))
-    B2 = np.empty((6, 3))
-    qd2 = np.empty(6)
-    phid2 = np.empty((2, 3))
-    r2 = np.empty((2, 2))
+    cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2 = _kinematics_buffers()
     w = np.empty(64)
     wc = np.empty(64)
     zr = np.empty(3)
@@ -841,16 +840,7 @@ def inverse_dynamics_path(geo, dyn, z, zd, zdd, q_ref, tol, q, qd, tau, status):
     q̇ = A ż and τ = H q̈ + C q̇ + G + J_Bᵀ E⁺ (H_z z̈ + g_z), the controller of eq. 12 at zero
     tracking error. status[0] = first failing row's code, status[1] = that row (-1: none).
     """
-    cs = np.empty((2, 3, 2))
-    cd = np.empty((2, 3))
-    sd = np.empty((2, 3))
-    J = np.empty((2, 3, 3))
-    Ji = np.empty((2, 3, 3))
-    A = np.empty((6, 3))
-    B = np.empty((6, 3))
-    qdk = np.empty(6)
-    phid = np.empty((2, 3))
-    r = np.empty((2, 2))
+    cs, cd, sd, J, Ji, A, B, qdk, phid, r = _kinematics_buffers()
     w = np.empty(64)
     gains = np.zeros(11)
     q_prev = q_ref.copy()
