@@ -24,7 +24,11 @@ from dualarm.sim.simulate import ClosedLoop, closed_loop
 from dualarm.trajectory.polynomial import KINDS, Trajectory, polynomial_trajectory, task_trajectory
 
 LOOPS = ("closed", "open")
-PROFILE_POINTS = 20001
+PROFILE_POINTS = 5001
+"""Grid of the closed-form open loop; grid minima are refined (parabolic fits for the margins,
+bounded scalar maximisation for the exact optimum), so the grid only has to find the peaks."""
+
+_PROFILES: dict[tuple[int, str], PathProfile] = {}
 
 
 @dataclass(frozen=True, eq=False)
@@ -270,14 +274,27 @@ class DurationProblem:
                     "the closed-form open loop needs a rest-to-rest task "
                     "(zero boundary velocities and accelerations)"
                 )
-            self._profile = PathProfile(self.scenario, self.kind)
+            key = (id(self.scenario), self.kind)
+            prof = _PROFILES.get(key)
+            if prof is None or prof.scenario is not self.scenario:
+                prof = PathProfile(self.scenario, self.kind)
+                if len(_PROFILES) > 16:
+                    _PROFILES.clear()
+                _PROFILES[key] = prof
+            self._profile = prof
         return self._profile
 
     def trajectory(self, duration: float) -> Trajectory:
         return task_trajectory(self.scenario, self.kind, duration)
 
-    def evaluate(self, durations: np.ndarray | list[float]) -> list[Evaluation]:
-        """Margins of each candidate duration [s]; the closed loop simulates them as one batch."""
+    def evaluate(
+        self, durations: np.ndarray | list[float], *, stop_on_violation: bool = False
+    ) -> list[Evaluation]:
+        """Margins of each candidate duration [s]; the closed loop simulates them as one batch.
+
+        With ``stop_on_violation`` an infeasible candidate's simulation stops at its first
+        violation (its margins then cover only that far): enough for a feasibility test.
+        """
         T = np.atleast_1d(np.asarray(durations, dtype=float))
         if not np.all(np.isfinite(T)) or np.any(T <= 0):
             raise DualArmError(f"durations must be finite and > 0 s, got {T}")
@@ -287,7 +304,7 @@ class DurationProblem:
                 return [Evaluation(float(d), self.profile.margins(float(d))) for d in T]
             return [Evaluation(float(d), self._open_sampled(float(d))) for d in T]
         trajs = [self.trajectory(float(d)) for d in T]
-        bm, _ = self.sim.run(trajs, record=False)
+        bm, _ = self.sim.run(trajs, record=False, stop_on_violation=stop_on_violation)
         out = []
         for b, d in enumerate(T):
             st = int(bm.status[b])

@@ -55,7 +55,7 @@ def bisect(
     best = e_hi
     while hi - lo > tol:
         pts = lo + (hi - lo) * np.arange(1, POINTS_PER_ROUND + 1) / (POINTS_PER_ROUND + 1)
-        evs = problem.evaluate(pts)
+        evs = problem.evaluate(pts, stop_on_violation=True)
         feas = [e.feasible for e in evs]
         # the bracket: the last infeasible point before the first feasible one
         first = next((i for i, f in enumerate(feas) if f), None)

@@ -285,10 +285,10 @@ def _solve3(M, b, x):
 
 
 @njit(cache=True)
-def _controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, tau, w):
+def _controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, tau, w, with_V):
     """Eq. 5-12 at the (estimated) state, kinematics already filled. Writes τ (6,).
 
-    Returns V of eq. 13. ``w`` is a scratch array of at least 40 entries.
+    Returns V of eq. 13 when ``with_V`` (else 0). ``w`` is a scratch array of 64 entries.
     """
     m = dyn[36]
     inertia = dyn[37]
@@ -372,12 +372,16 @@ def _controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, 
         _arm_G(dyn, i, cs, tau, o)
         for a in range(3):  # J_iᵀ F_i^d
             tau[o + a] += J[i, 0, a] * Fd[o] + J[i, 1, a] * Fd[o + 1] + J[i, 2, a] * Fd[o + 2]
-        _arm_Hv(dyn, i, cd, s[o], s[o + 1], s[o + 2], Hs, o)
-    V = 0.0
     for k in range(6):
         tau[k] -= gains[3 + k] * s[k]
+    if not with_V:
+        return 0.0
+    V = 0.5 * (m * (s00 * s00 + s01 * s01) + inertia * s02 * s02)
+    for i in range(2):
+        o = 3 * i
+        _arm_Hv(dyn, i, cd, s[o], s[o + 1], s[o + 2], Hs, o)
+    for k in range(6):
         V += 0.5 * s[k] * Hs[k]
-    V += 0.5 * (m * (s00 * s00 + s01 * s01) + inertia * s02 * s02)
     return V
 
 
@@ -637,10 +641,28 @@ def rollout_one(
                     r2,
                     tau,
                     wc,
+                    record,
                 )
             else:
                 V = _controller(
-                    z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc
+                    z,
+                    zd,
+                    zr,
+                    zrd,
+                    zrdd,
+                    dyn_c,
+                    gains,
+                    cs,
+                    cd,
+                    sd,
+                    J,
+                    A,
+                    B,
+                    phid,
+                    r,
+                    tau,
+                    wc,
+                    record,
                 )
         for j in range(6):
             ta = tau[j]
@@ -736,10 +758,28 @@ def rollout_one(
                         r2,
                         tau,
                         wc,
+                        False,
                     )
                 else:
                     _controller(
-                        zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc
+                        zs,
+                        zds,
+                        zr,
+                        zrd,
+                        zrdd,
+                        dyn_c,
+                        gains,
+                        cs,
+                        cd,
+                        sd,
+                        J,
+                        A,
+                        B,
+                        phid,
+                        r,
+                        tau,
+                        wc,
+                        False,
                     )
                 for j in range(6):
                     ta = tau[j]
@@ -856,7 +896,7 @@ def inverse_dynamics_path(geo, dyn, z, zd, zdd, q_ref, tol, q, qd, tau, status):
             return
         _angles(cs, q_prev, qk)
         _controller(
-            z[k], zd[k], z[k], zd[k], zdd[k], dyn, gains, cs, cd, sd, J, A, B, phid, r, tk, w
+            z[k], zd[k], z[k], zd[k], zdd[k], dyn, gains, cs, cd, sd, J, A, B, phid, r, tk, w, False
         )
         for j in range(6):
             q_prev[j] = qk[j]

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from dualarm.errors import SimulationError
@@ -21,6 +22,15 @@ from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
 KIND_NAMES = ("joint_angle", "joint_velocity", "torque")
+REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
+
+
+def balanced_order(work: np.ndarray, n_threads: int) -> np.ndarray:
+    """A permutation of the batch so that equal contiguous chunks (one per thread, as the
+    parallel loop splits them) carry similar work: longest first, dealt round-robin."""
+    by_size = np.argsort(-np.asarray(work), kind="stable")
+    n = max(1, int(n_threads))
+    return np.concatenate([by_size[i::n] for i in range(n)])
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,34 +202,49 @@ class ClosedLoop:
         info = np.zeros((nb, 2), dtype=np.int64)
         z0 = np.broadcast_to(self.z_start, (nb, 3)).copy()
         zd0 = np.broadcast_to(self.zd_start, (nb, 3)).copy()
-        kernels.rollout_batch(
-            self.geo,
-            self.dyn_c,
-            self.dyn_p,
-            self.fric,
-            self.gains,
-            self.lim,
-            opts,
-            n_pieces,
-            breaks,
-            coefs,
-            z0,
-            zd0,
-            self.q_ref,
-            noise,
-            rec["z"],
-            rec["zd"],
-            rec["q"],
-            rec["qd"],
-            rec["tau"],
-            rec["tau_applied"],
-            rec["wrench"],
-            rec["V"],
-            marg,
-            idx,
-            val,
-            info,
-        )
+        args = (self.geo, self.dyn_c, self.dyn_p, self.fric, self.gains, self.lim)
+        if nb == 1:  # serial: no worker threads for a single rollout
+            rec1 = [rec[k][0] for k in REC_KEYS]
+            kernels.rollout_one(
+                *args,
+                opts[0],
+                breaks[0],
+                coefs[0],
+                z0[0],
+                zd0[0],
+                self.q_ref,
+                noise,
+                *rec1,
+                marg[0],
+                idx[0],
+                val[0],
+                info[0],
+            )
+        else:
+            # balance the threads' contiguous chunks: longest first, dealt round-robin
+            order = balanced_order(ends - t0, numba.get_num_threads())
+            recp = {k: v[order] for k, v in rec.items()} if record else rec
+            mo, io, vo, fo = (np.empty_like(a) for a in (marg, idx, val, info))
+            kernels.rollout_batch(
+                *args,
+                opts[order],
+                n_pieces[order],
+                breaks[order],
+                coefs[order],
+                z0,
+                zd0,
+                self.q_ref,
+                noise,
+                *(recp[k] for k in REC_KEYS),
+                mo,
+                io,
+                vo,
+                fo,
+            )
+            marg[order], idx[order], val[order], info[order] = mo, io, vo, fo
+            if record:
+                for k in REC_KEYS:
+                    rec[k][order] = recp[k]
         times = t0[:, None, None] + self.dt * idx
         times = np.minimum(times, ends[:, None, None])
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
