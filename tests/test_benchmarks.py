@@ -1,0 +1,94 @@
+"""The benchmark script runs (``--quick``) and writes its report; nothing about time is asserted."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "benchmarks" / "run.py"
+
+
+@pytest.fixture(scope="module")
+def quick_report(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> tuple[Path, subprocess.CompletedProcess]:
+    out = tmp_path_factory.mktemp("bench")
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), "--quick", "--out", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    return out, proc
+
+
+def test_quick_run_exits_cleanly(quick_report):
+    _, proc = quick_report
+    assert proc.returncode == 0, proc.stderr[-4000:]
+
+
+def test_writes_json_with_every_section(quick_report):
+    out, _ = quick_report
+    data = json.loads((out / "latest.json").read_text(encoding="utf-8"))
+    for key in ("machine", "config", "rollout", "batch", "optimize", "bound", "memory", "targets"):
+        assert key in data, key
+    assert data["config"]["quick"] is True
+    assert data["errors"] == {}
+    m = data["machine"]
+    for key in ("cpu_count", "numpy", "numba", "scipy", "python", "date"):
+        assert m[key], key
+    ro = data["rollout"]
+    assert {k["label"] for k in ro["kernel"]} >= {
+        "ClosedLoop.run record=False",
+        "ClosedLoop.run record=True",
+    }
+    assert any(k["threads"] == 1 for k in ro["kernel"])
+    ref = ro["reference"]
+    assert isinstance(ref["available"], bool)
+    if ref["available"]:
+        assert [r["rtol"] for r in ref["runs"]] == [1e-8]  # quick skips 1e-10
+    ba = data["batch"]
+    assert {r["batch"] for r in ba["rows"]} == {1, 4}
+    assert {r["horizon_s"] for r in ba["rows"]} == {0.5}
+    assert 1 in ba["threads"]
+    assert ba["speedup"] and ba["spread"]
+    rows = data["optimize"]["rows"]
+    assert {(r["scenario"], r["kind"], r["method"]) for r in rows} == {
+        (s, k, m)
+        for s in ("paper", "realistic")
+        for k in ("cubic", "quintic")
+        for m in ("ga", "bisect", "exact")
+    }
+    for r in rows:
+        if "wall_s" in r:
+            assert r["evaluations"] >= 1
+            assert r["duration_s"] > 0
+        if r["method"] == "ga":
+            assert r["ga"] == "6x2"
+    assert isinstance(data["bound"]["available"], bool)
+    assert data["memory"]["peak_rss_mib"] > 0
+    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound"}
+
+
+def test_writes_markdown_tables(quick_report):
+    out, _ = quick_report
+    md = (out / "latest.md").read_text(encoding="utf-8")
+    lines = md.splitlines()
+    assert lines[0].startswith("# ")
+    assert any(line.startswith("|---") for line in lines)
+    header = next(i for i, line in enumerate(lines) if line.startswith("| batch |"))
+    assert lines[header + 1].startswith("|---")
+    assert lines[header + 2].startswith("| 1 |")
+    for title in ("Single rollout", "Batch throughput", "optimize()", "Memory", "Targets"):
+        assert title in md, title
+
+
+def test_no_temporary_files_left(quick_report):
+    out, _ = quick_report
+    assert sorted(p.name for p in out.iterdir()) == ["latest.json", "latest.md"]
