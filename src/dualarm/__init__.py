@@ -1,4 +1,11 @@
-"""dualarm: minimum-time trajectories for a cooperating dual-arm robot, checked on the closed loop."""
+"""dualarm: minimum-time trajectories for a cooperating dual-arm robot, checked on the closed
+loop of its own controller.
+
+The curated public API (DESIGN.md §7). The simulator and the planner load on first use, so
+that ``import dualarm`` stays light.
+"""
+
+from typing import Any
 
 from dualarm.errors import (
     DualArmError,
@@ -10,18 +17,45 @@ from dualarm.errors import (
 )
 from dualarm.model import DualArmSystem
 from dualarm.scenario import Scenario, load_scenario
+from dualarm.trajectory import Trajectory, polynomial_trajectory, task_trajectory
 
 __version__ = "0.1.0"
+
+_LAZY = {
+    "simulate": "dualarm.sim.simulate",
+    "simulate_batch": "dualarm.sim.simulate",
+    "Rollout": "dualarm.sim.simulate",
+    "optimize": "dualarm.plan.optimize",
+    "PlanResult": "dualarm.plan.result",
+    "time_optimal_bound": "dualarm.plan.bound",
+}
 
 __all__ = [
     "DualArmError",
     "DualArmSystem",
     "InfeasibleError",
     "OutputError",
+    "PlanResult",
+    "Rollout",
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "Trajectory",
     "UnreachableError",
     "__version__",
     "load_scenario",
+    "optimize",
+    "polynomial_trajectory",
+    "simulate",
+    "simulate_batch",
+    "task_trajectory",
+    "time_optimal_bound",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'dualarm' has no attribute {name!r}")
