@@ -8,6 +8,7 @@ stderr; ``--debug`` shows the traceback.
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -55,6 +56,10 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             return fn(*args, **kwargs)
         except typer.Exit:
             raise
+        except BrokenPipeError:
+            # the reader of stdout went away (`| head`): the work is done, say nothing more
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+            raise typer.Exit(0) from None
         except KeyboardInterrupt:
             typer.echo("dualarm: interrupted", err=True)
             raise typer.Exit(130) from None
@@ -147,19 +152,9 @@ def simulate(
     m = rollout_margins(ro)
     feasible = m.feasible
     b = m.binding if m.completed else None
-    typer.echo(
-        f"{sc.name} {trajectory} T_f = {duration:g} s: "
-        f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
-    )
-    for k, v in m.by_kind.items():
-        typer.echo(f"  margin {k:15s} {v: .6f}")
-    if b is not None:
-        typer.echo(f"  binding: {b.describe()}")
     import numpy as np
 
-    typer.echo(
-        f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]"
-    )
+    # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(
             json_path,
@@ -185,8 +180,20 @@ def simulate(
     if plots:
         from dualarm.report.figures import rollout_figures
 
-        files = rollout_figures(ro, str(plots), binding=b.to_dict() if b else None)
-        typer.echo(f"  figures: {', '.join(Path(f).name for f in files)} in {plots}")
+        figures = rollout_figures(ro, str(plots), binding=b.to_dict() if b else None)
+    typer.echo(
+        f"{sc.name} {trajectory} T_f = {duration:g} s: "
+        f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
+    )
+    for k, v in m.by_kind.items():
+        typer.echo(f"  margin {k:15s} {v: .6f}")
+    if b is not None:
+        typer.echo(f"  binding: {b.describe()}")
+    typer.echo(
+        f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]"
+    )
+    if plots:
+        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
     if not ro.completed:
         raise typer.Exit(1)
 
@@ -227,6 +234,11 @@ def optimize(
         res = _ga_with_progress(sc, trajectory, loop, seed)
     else:
         res = run_opt(sc, trajectory, method, loop, seed)
+    # files first: a closed stdout (a pager, `| head`) must not lose them
+    if json_path:
+        write_json_atomic(json_path, res.to_dict())
+    if plots:
+        _result_figures(sc, res, plots)
     typer.echo(
         f"{sc.name} {trajectory} {method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
         f"[{res.evaluations} evaluations, {res.wall_time:.2f} s]"
@@ -236,10 +248,6 @@ def optimize(
     for n in res.notes:
         typer.echo(f"  note: {n}")
     typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))
-    if json_path:
-        write_json_atomic(json_path, res.to_dict())
-    if plots:
-        _result_figures(sc, res, plots)
 
 
 def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> Any:
