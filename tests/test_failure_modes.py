@@ -231,7 +231,7 @@ def test_corrupted_scenario_text_loads_or_fails_cleanly(tmp_path_factory, pos, j
 # ---- determinism -------------------------------------------------------------------------------
 def _without_wall_times(obj):
     if isinstance(obj, dict):
-        return {k: _without_wall_times(v) for k, v in obj.items() if k != "wall_time"}
+        return {k: _without_wall_times(v) for k, v in obj.items() if not k.endswith("wall_time")}
     if isinstance(obj, list):
         return [_without_wall_times(v) for v in obj]
     return obj

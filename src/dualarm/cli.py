@@ -406,6 +406,7 @@ def reproduce(
     from dualarm.report.export import ensure_dir
     from dualarm.report.study import study_table, write_study
     from dualarm.scenario import load_scenario
+    from dualarm.sim.simulate import warm_up
     from dualarm.study import run_case
 
     names = scenario or ["paper", "realistic"]
@@ -413,12 +414,15 @@ def reproduce(
     ensure_dir(out)
     console = Console(stderr=True)
     t0 = time.perf_counter()
+    with console.status("compiling the simulator (once per installation) ..."):
+        compile_s = warm_up(loaded[0])
     cases = []
     for sc in loaded:
         for kind in ("cubic", "quintic"):
             with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
                 cases.append(run_case(sc, kind, seed))
     meta = {
+        "compile_wall_time": compile_s,
         "seed": seed,
         "version": __version__,
         "scenarios": names,

@@ -284,6 +284,37 @@ def pack_dynamics(system: DualArmSystem) -> np.ndarray:
     return dyn
 
 
+def warm_up(scenario: Scenario) -> float:
+    """Compile (or load from the disk cache) every kernel the planner uses; returns seconds.
+
+    Timings taken afterwards measure the work, not the compiler.
+    """
+    import time
+
+    from dualarm.trajectory.polynomial import task_trajectory
+
+    t0 = time.perf_counter()
+    loop = closed_loop(scenario)
+    tr = task_trajectory(scenario, "quintic", 10 * loop.dt)
+    loop.run([tr], record=True)
+    loop.run([tr, tr], record=False)
+    z, zd, zdd = tr.evaluate(loop.times(tr.t0, tr.breaks[-1]))
+    n = len(z)
+    out = [np.empty((n, 6)) for _ in range(3)]
+    kernels.inverse_dynamics_path(
+        loop.geo,
+        loop.dyn_c,
+        z,
+        zd,
+        zdd,
+        loop.q_ref,
+        SINGULAR_TOL,
+        *out,
+        np.zeros(2, dtype=np.int64),
+    )
+    return time.perf_counter() - t0
+
+
 _LOOPS: dict[int, ClosedLoop] = {}
 
 
