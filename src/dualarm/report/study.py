@@ -31,7 +31,7 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
                 if "bound" in c.extras
                 else "-",
                 "closed vs open": f"{100 * c.open_closed_gap:+.2f} %",
-                "open plan, closed-loop peak |τ|/τmax": f"{100 * c.open_plan_peak_torque:.1f} %",
+                "open plan run closed: peak torque / limit": f"{100 * c.open_plan_peak_torque:.1f} %",
                 "binding (closed)": (
                     f"τ arm {b.arm} joint {b.joint} at {b.time:.3f} s"
                     if b and b.kind == "torque"

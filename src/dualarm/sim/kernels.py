@@ -258,30 +258,10 @@ def _arm_G(dyn, i, cs, out, off):
 
 
 @njit(cache=True)
-def _solve3(M, b, x):
-    """x = M⁻¹ b for a 3x3 matrix by cofactors. Returns the determinant."""
-    a00, a01, a02 = M[0, 0], M[0, 1], M[0, 2]
-    a10, a11, a12 = M[1, 0], M[1, 1], M[1, 2]
-    a20, a21, a22 = M[2, 0], M[2, 1], M[2, 2]
-    c00 = a11 * a22 - a12 * a21
-    c01 = a12 * a20 - a10 * a22
-    c02 = a10 * a21 - a11 * a20
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    inv = 1.0 / det
-    i00 = c00 * inv
-    i01 = (a02 * a21 - a01 * a22) * inv
-    i02 = (a01 * a12 - a02 * a11) * inv
-    i10 = c01 * inv
-    i11 = (a00 * a22 - a02 * a20) * inv
-    i12 = (a02 * a10 - a00 * a12) * inv
-    i20 = c02 * inv
-    i21 = (a01 * a20 - a00 * a21) * inv
-    i22 = (a00 * a11 - a01 * a10) * inv
-    b0, b1, b2 = b[0], b[1], b[2]
-    x[0] = i00 * b0 + i01 * b1 + i02 * b2
-    x[1] = i10 * b0 + i11 * b1 + i12 * b2
-    x[2] = i20 * b0 + i21 * b1 + i22 * b2
-    return det
+def _grasp_solve(Rx, Ry, c, f0, f1, f2):
+    """λ with (E Eᵀ) λ = f, E Eᵀ = [[2, 0, -Ry], [0, 2, Rx], [-Ry, Rx, c]], by elimination."""
+    l2 = (f2 + 0.5 * (Ry * f0 - Rx * f1)) / (c - 0.5 * (Rx * Rx + Ry * Ry))
+    return 0.5 * (f0 + Ry * l2), 0.5 * (f1 - Rx * l2), l2
 
 
 @njit(cache=True)
@@ -307,46 +287,35 @@ def _controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, 
     f0 = m * zddr0
     f1 = m * zddr1 + mg
     f2 = inertia * zddr2
-    # eq. 8: F^d = Eᵀ (E Eᵀ)⁻¹ F_z^d; E Eᵀ = Σ_i [[1,0,-ry],[0,1,rx],[-ry,rx,1+r²]]
-    G = w[0:9].reshape((3, 3))
-    G[0, 0] = 2.0
-    G[0, 1] = 0.0
-    G[1, 0] = 0.0
-    G[1, 1] = 2.0
-    G[0, 2] = -(r[0, 1] + r[1, 1])
-    G[1, 2] = r[0, 0] + r[1, 0]
-    G[2, 0] = G[0, 2]
-    G[2, 1] = G[1, 2]
-    G[2, 2] = 2.0 + r[0, 0] ** 2 + r[0, 1] ** 2 + r[1, 0] ** 2 + r[1, 1] ** 2
-    rhs = w[9:12]
-    lam = w[12:15]
-    rhs[0] = f0
-    rhs[1] = f1
-    rhs[2] = f2
-    _solve3(G, rhs, lam)
+    # eq. 8: F^d = Eᵀ λ with (E Eᵀ) λ = F_z^d; E Eᵀ = Σ_i [[1,0,-ry],[0,1,rx],[-ry,rx,1+r²]]
+    Rx = r[0, 0] + r[1, 0]
+    Ry = r[0, 1] + r[1, 1]
+    c = 2.0 + r[0, 0] ** 2 + r[0, 1] ** 2 + r[1, 0] ** 2 + r[1, 1] ** 2
+    l0, l1, l2 = _grasp_solve(Rx, Ry, c, f0, f1, f2)
     Fd = w[15:21]
     for i in range(2):
-        Fd[3 * i] = lam[0] - r[i, 1] * lam[2]
-        Fd[3 * i + 1] = lam[1] + r[i, 0] * lam[2]
-        Fd[3 * i + 2] = lam[2]
+        Fd[3 * i] = l0 - r[i, 1] * l2
+        Fd[3 * i + 1] = l1 + r[i, 0] * l2
+        Fd[3 * i + 2] = l2
     if gains[9] != 0.0 or gains[10] != 0.0:
         # squeeze: F_int along each contact normal (the last link's direction), projected
-        # onto the null space of E: F^d += F_int - E⁺ (E F_int)
-        Fi = w[21:27]
+        # onto the null space of E: F^d += F_int - Eᵀ (E Eᵀ)⁻¹ (E F_int)
+        e0 = 0.0
+        e1 = 0.0
+        e2 = 0.0
         for i in range(2):
-            Fi[3 * i] = gains[9 + i] * cs[i, 2, 0]
-            Fi[3 * i + 1] = gains[9 + i] * cs[i, 2, 1]
-            Fi[3 * i + 2] = 0.0
-        rhs[0] = Fi[0] + Fi[3]
-        rhs[1] = Fi[1] + Fi[4]
-        rhs[2] = 0.0
+            fx = gains[9 + i] * cs[i, 2, 0]
+            fy = gains[9 + i] * cs[i, 2, 1]
+            Fd[3 * i] += fx
+            Fd[3 * i + 1] += fy
+            e0 += fx
+            e1 += fy
+            e2 += -r[i, 1] * fx + r[i, 0] * fy
+        l0, l1, l2 = _grasp_solve(Rx, Ry, c, e0, e1, e2)
         for i in range(2):
-            rhs[2] += -r[i, 1] * Fi[3 * i] + r[i, 0] * Fi[3 * i + 1]
-        _solve3(G, rhs, lam)
-        for i in range(2):
-            Fd[3 * i] += Fi[3 * i] - (lam[0] - r[i, 1] * lam[2])
-            Fd[3 * i + 1] += Fi[3 * i + 1] - (lam[1] + r[i, 0] * lam[2])
-            Fd[3 * i + 2] += -lam[2]
+            Fd[3 * i] -= l0 - r[i, 1] * l2
+            Fd[3 * i + 1] -= l1 + r[i, 0] * l2
+            Fd[3 * i + 2] -= l2
     # q̇_r = A ż_r, q̈_r = A z̈_r + B ż_r, s = A s0
     qdr = w[27:33]
     qddr = w[33:39]
@@ -404,29 +373,49 @@ def _plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
         _arm_G(dyn, i, cs, u, o)
     for k in range(6):
         u[k] += fric[k] * qd[k] - tau_app[k]
-    rhs = w[12:15]
-    rhs[0] = 0.0
-    rhs[1] = -dyn[38]
-    rhs[2] = 0.0
-    for c in range(3):
-        for k in range(6):
-            rhs[c] -= A[k, c] * u[k]
-    M = w[15:24].reshape((3, 3))
+    r0 = 0.0
+    r1 = -dyn[38]
+    r2 = 0.0
+    for k in range(6):
+        r0 -= A[k, 0] * u[k]
+        r1 -= A[k, 1] * u[k]
+        r2 -= A[k, 2] * u[k]
+    # reduced inertia M = Aᵀ H A + H_z (symmetric), column by column through H A
     HA = w[24:30]
+    m00 = m01 = m02 = m11 = m12 = m22 = 0.0
     for c in range(3):
         for i in range(2):
             o = 3 * i
             _arm_Hv(dyn, i, cd, A[o, c], A[o + 1, c], A[o + 2, c], HA, o)
-        for a in range(c, 3):
-            acc = 0.0
-            for k in range(6):
-                acc += A[k, a] * HA[k]
-            M[a, c] = acc
-            M[c, a] = acc
-    M[0, 0] += dyn[36]
-    M[1, 1] += dyn[36]
-    M[2, 2] += dyn[37]
-    return _solve3(M, rhs, zdd)
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for k in range(6):
+            a0 += A[k, 0] * HA[k]
+            a1 += A[k, 1] * HA[k]
+            a2 += A[k, 2] * HA[k]
+        if c == 0:
+            m00, m01, m02 = a0, a1, a2
+        elif c == 1:
+            m11, m12 = a1, a2
+        else:
+            m22 = a2
+    m00 += dyn[36]
+    m11 += dyn[36]
+    m22 += dyn[37]
+    # symmetric 3x3 solve by cofactors
+    c00 = m11 * m22 - m12 * m12
+    c01 = m12 * m02 - m01 * m22
+    c02 = m01 * m12 - m11 * m02
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    inv = 1.0 / det
+    c11 = m00 * m22 - m02 * m02
+    c12 = m02 * m01 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    zdd[0] = (c00 * r0 + c01 * r1 + c02 * r2) * inv
+    zdd[1] = (c01 * r0 + c11 * r1 + c12 * r2) * inv
+    zdd[2] = (c02 * r0 + c12 * r1 + c22 * r2) * inv
+    return det
 
 
 @njit(cache=True)
