@@ -172,6 +172,7 @@ def simulate(
                 "margins": m.by_kind,
                 "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist(),
                 "max_abs_torque": np.abs(ro.tau).max(axis=0).tolist(),
+                "grasp": ro.grasp_summary(),
                 "version": __version__,
             },
         )
@@ -191,6 +192,17 @@ def simulate(
         typer.echo(f"  binding: {b.describe()}")
     typer.echo(
         f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]"
+    )
+    g = ro.grasp_summary()
+    f1, f2 = g["min_normal_force"]
+    typer.echo(
+        f"  grasp: smallest normal force f1 = {f1:.3g} N, f2 = {f2:.3g} N"
+        + (
+            "  (an arm pulls: the grasp must hold by adhesion, or add a squeeze with "
+            "[controller] internal_force)"
+            if min(f1, f2) < 0
+            else ""
+        )
     )
     if plots:
         typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")

@@ -76,6 +76,17 @@ class Rollout:
         """True when the run reached its end time."""
         return self.status_code == kernels.OK
 
+    def grasp_summary(self) -> dict[str, list[float]]:
+        """Per contact: the smallest normal force [N] (negative: the arm pulls on the object,
+        which a rigid, bonded grasp allows and a pressing one does not), the largest
+        tangential force [N] and the largest moment [N m], over the run."""
+        c = self.contact
+        return {
+            "min_normal_force": c[:, :, 0].min(axis=0).tolist(),
+            "max_abs_tangential_force": np.abs(c[:, :, 1]).max(axis=0).tolist(),
+            "max_abs_moment": np.abs(c[:, :, 2]).max(axis=0).tolist(),
+        }
+
     def plot(self, out_dir: str, prefix: str = "") -> list[str]:
         """Write the standard figures into ``out_dir``; returns the file names."""
         from dualarm.report.figures import rollout_figures
