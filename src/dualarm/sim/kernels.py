@@ -716,6 +716,8 @@ def rollout_one(
             if status != 0:
                 break
             if every == 0:
+                # the same command as at the sample point, written out again on purpose: a
+                # shared helper taking the work arrays as tuples doubled the rollout time
                 _ref_eval(breaks, coefs, t + c, zr, zrd, zrdd)
                 if noisy:
                     # noise held over the step; the controller sees the estimate of the stage
