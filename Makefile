@@ -24,8 +24,8 @@ demo: $(VENV)/.installed
 	$(BIN)/dualarm reproduce --out $(OUT)
 
 test: $(VENV)/.dev-installed
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed
