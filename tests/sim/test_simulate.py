@@ -290,3 +290,21 @@ def test_digital_control_holds_the_torque(paper):
     # the loop still pulls the 1-2 cm initial error in: below 1 mm / 1 mrad at the end
     # (measured 7e-5; the 5-ms hold lags, up to 7e-3 during the motion)
     assert np.abs(ro.e_p[-1]).max() < 1e-3
+
+
+def test_kernel_reference_matches_trajectory_evaluate():
+    # the kernel's piecewise-polynomial evaluation (bisection over the breaks) against the
+    # numpy one, on a 199-piece spline, inside, on the breaks and outside the motion
+    from dualarm.sim import kernels
+    from dualarm.trajectory import from_samples
+
+    t = np.linspace(0.0, 2.0, 200)
+    z = np.stack([np.sin(t), np.cos(2 * t), t**3], axis=1)
+    tr = from_samples(t, z)
+    rng = np.random.default_rng(5)
+    times = np.concatenate([rng.uniform(-0.5, 2.5, 300), t])
+    out = np.empty((3, 3))
+    for ti in times:
+        kernels._ref_eval(tr.breaks, tr.coefs, ti, out[0], out[1], out[2])
+        want = np.stack(tr.evaluate(ti))
+        np.testing.assert_allclose(out, want, rtol=0, atol=1e-12)  # same Horner arithmetic

@@ -49,9 +49,15 @@ def _ref_eval(breaks, coefs, t, zr, zrd, zrdd):
     tf = breaks[P]
     inside = t >= t0 and t <= tf
     tc = min(max(t, t0), tf)
+    # the piece holding tc: bisection on the breaks (references may have many pieces)
     k = 0
-    while k < P - 1 and tc >= breaks[k + 1]:
-        k += 1
+    hi = P - 1
+    while k < hi:
+        mid = (k + hi + 1) // 2
+        if tc >= breaks[mid]:
+            k = mid
+        else:
+            hi = mid - 1
     tau = tc - breaks[k]
     for a in range(3):
         v = 0.0
