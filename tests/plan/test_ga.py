@@ -121,15 +121,15 @@ def test_duration_problem_adaptive_mutation_within_one_percent():
         assert res.fun == res.x[0]
 
 
-def test_duration_problem_default_mutation_close_to_optimum():
-    # Default (fixed-schedule Gaussian) mutation, paper settings.  Scattered crossover cannot
+def test_duration_problem_gaussian_mutation_close_to_optimum():
+    # Fixed-schedule Gaussian mutation, paper settings.  Scattered crossover cannot
     # create new values in 1-D, so only the 5 mutants per generation refine x, with a step of
     # 25-100% of the range: over seeds 0..199 the median error is 1.7%, 35% of the runs are
     # within 1%, the worst is 18%.  For seeds 0..19 the worst is 6.4%.  The bounds below
     # (median <= 3%, every run <= 10%) leave margin above those figures.
     errors = []
     for seed in range(20):
-        res = ga_minimize(duration_problem, 0.5, 10.0, GAOptions(), seed=seed)
+        res = ga_minimize(duration_problem, 0.5, 10.0, GAOptions(mutation="gaussian"), seed=seed)
         assert res.feasible
         assert res.x[0] >= 2.5  # exact: feasibility means x >= 2.5
         errors.append((res.x[0] - 2.5) / 2.5)
@@ -149,12 +149,12 @@ def test_disc_problem_adaptive_mutation():
         assert res.x[0] + res.x[1] <= 2.0
 
 
-def test_disc_problem_default_mutation():
-    # 50 x 50 with the default mutation: the diagonal constraint does not suit scattered
+def test_disc_problem_gaussian_mutation():
+    # 50 x 50 with the fixed-schedule Gaussian mutation: the diagonal constraint does not suit scattered
     # crossover, so the result is coarse: over seeds 0..99 the excess f - f* has median 0.12,
     # 90th percentile 0.32, worst 0.96.  Asserted: every run feasible, excess < 1.0, median
     # excess < 0.3 (compare f = 34 at the box corner and ~10 for a random point).
-    opts = GAOptions(population_size=50, max_generations=50)
+    opts = GAOptions(population_size=50, max_generations=50, mutation="gaussian")
     excess = []
     for seed in range(10):
         res = ga_minimize(disc_problem, [-5.0, -5.0], [5.0, 5.0], opts, seed=seed)

@@ -37,14 +37,14 @@ the augmented-Lagrangian ``'auglag'``, which is not implemented):
   ``u`` uniform per gene) and ``"arithmetic"`` (``crossoverarithmetic``: ``a p1 + (1 - a) p2``
   with one uniform ``a`` per child) are available as extras; all three stay inside the bounds.
 * **Mutation** -- for bounded problems MATLAB uses ``mutationadaptfeasible``, whose
-  direction-and-step-size search is not reproduced here.  Its stand-in is *a bounded Gaussian
-  whose scale shrinks with the generation*: the schedule of ``mutationgaussian`` with Scale 1
-  and Shrink 0.75, applied relative to the bounds.  When generation ``k`` is produced
+  direction-and-step-size search is not reproduced here.  Two stand-ins, both bounded
+  Gaussians.  ``mutation="gaussian"``: *a scale that shrinks with the generation*, the schedule
+  of ``mutationgaussian`` with Scale 1 and Shrink 0.75, applied relative to the bounds.  When generation ``k`` is produced
   (``k = 1 .. max_generations``) each gene of a mutation parent gets a normal step of standard
   deviation ``(upper - lower) * (1 - 0.75 k / max_generations)``; a child that leaves the box is
   reflected once at the bound it crossed and finally clipped into ``[lower, upper]``.  The
   mutation parents are the last ``n_m`` entries of the parent list.
-* **Adaptive mutation (opt-in, ``mutation="adaptive"``)** -- the same bounded Gaussian, with
+* **Adaptive mutation (the default, ``mutation="adaptive"``)** -- the same bounded Gaussian, with
   the step-size rule of ``mutationadaptfeasible`` instead of the fixed schedule: ``StepSize``
   is 1 for generations 1 and 2; before each later generation it is multiplied by 4 (at most
   1) if the best score of the last generation is lower than that of the one before, and
@@ -117,9 +117,9 @@ class GAOptions:
     crossover : str
         ``"scattered"`` (MATLAB's default), ``"intermediate"`` or ``"arithmetic"``.
     mutation : str
-        ``"gaussian"`` (default): the bounded Gaussian with the shrink schedule of
-        ``mutationgaussian``; ``"adaptive"``: the same bounded Gaussian with the step-size rule
-        of ``mutationadaptfeasible`` (see the module docstring).
+        ``"adaptive"`` (default): the bounded Gaussian with the step-size rule of
+        ``mutationadaptfeasible``; ``"gaussian"``: the same with the shrink schedule of
+        ``mutationgaussian`` (see the module docstring).
 
     Raises
     ------
@@ -134,7 +134,7 @@ class GAOptions:
     function_tolerance: float = 1e-8
     max_stall_generations: int = 50
     crossover: str = "scattered"
-    mutation: str = "gaussian"
+    mutation: str = "adaptive"
 
     def __post_init__(self) -> None:
         for name in ("population_size", "max_generations", "max_stall_generations"):

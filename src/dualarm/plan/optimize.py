@@ -20,8 +20,8 @@ METHODS = ("ga", "bisect", "exact")
 
 
 def ga_options(scenario: Scenario) -> GAOptions:
-    """The scenario's [optimizer] settings as GA options (adaptive feasible mutation, as
-    MATLAB's ga uses for bounded problems)."""
+    """The scenario's [optimizer] settings as GA options (with the default adaptive feasible
+    mutation, as MATLAB's ga uses for bounded problems)."""
     o = scenario.optimizer
     return GAOptions(
         population_size=o.population_size,
@@ -31,7 +31,6 @@ def ga_options(scenario: Scenario) -> GAOptions:
         function_tolerance=o.function_tolerance,
         max_stall_generations=o.max_stall_generations,
         crossover=o.crossover,
-        mutation="adaptive",
     )
 
 
