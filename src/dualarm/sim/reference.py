@@ -25,9 +25,8 @@ Control modes, as in the kernel:
 Noise: the controller sees q + n_q and q̇ + n_q̇ with n the rows of
 :func:`~dualarm.sim.plant.noise_sequence` (row k // every in digital mode, row k per integration
 step in continuous mode), estimates the object state with :func:`estimate_object_state` and runs
-eq. 5-12 there, its kinematics by inverse kinematics at the estimate. (The estimated θ is
-continuous; the kernel's ``_estimate`` wraps it into (-π, π], so the two differ only for an object
-turned beyond ±π.)
+eq. 5-12 there, its kinematics by inverse kinematics at the estimate. The estimated θ is
+multi-turn like the joint angles it is summed from, in both implementations.
 
 Samples are the kernel's: t0 + k dt, the last one at t_end (:func:`sample_times`). At every
 sample the rollout records the command τ in effect, τ_applied, the contact wrench F of the plant's
