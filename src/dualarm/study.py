@@ -87,18 +87,22 @@ def run_case(
     )
 
 
-_BOUNDS: dict[int, dict[str, Any]] = {}
+_BOUNDS: dict[int, tuple[Scenario, dict[str, Any]]] = {}
 
 
 def time_optimal_bound_cached(sc: Scenario) -> dict[str, Any]:
-    """The toppra bound of the scenario's path (same for both kinds), with its closed-loop check."""
+    """The toppra bound of the scenario's path (same for both kinds), with its closed-loop check,
+    computed once per scenario object."""
     from dualarm.plan.bound import closed_loop_check, time_optimal_bound
 
-    key = id(sc)
-    if key not in _BOUNDS:
+    hit = _BOUNDS.get(id(sc))
+    if hit is None or hit[0] is not sc:
         b = time_optimal_bound(sc)
-        _BOUNDS[key] = {**b.to_dict(), "closed_loop": closed_loop_check(sc, b)}
-    return _BOUNDS[key]
+        hit = (sc, {**b.to_dict(), "closed_loop": closed_loop_check(sc, b)})
+        if len(_BOUNDS) > 8:
+            _BOUNDS.clear()
+        _BOUNDS[id(sc)] = hit
+    return hit[1]
 
 
 def run_study(
