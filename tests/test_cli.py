@@ -106,3 +106,15 @@ def test_python_dash_m_entry_point():
         timeout=120,
     )
     assert r.returncode == 0 and 'name = "realistic"' in r.stdout
+
+
+def test_scenario_commands_take_the_scenario_option():
+    r = run("scenario", "show", "--scenario", "realistic")
+    assert r.exit_code == 0 and 'name = "realistic"' in r.stdout
+    assert run("scenario", "check", "-s", "realistic").exit_code == 0
+
+
+def test_error_messages_stay_on_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\n[[arms]\n')  # a TOML error whose text could span lines
+    one_line_error(run("scenario", "check", str(bad)), 2, "invalid TOML")

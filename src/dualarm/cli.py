@@ -42,7 +42,8 @@ KindOpt = Annotated[
 
 
 def _fail(message: str, code: int) -> None:
-    typer.echo(f"dualarm: error: {message}", err=True)
+    one_line = " ".join(message.split())
+    typer.echo(f"dualarm: error: {one_line}", err=True)
     raise typer.Exit(code)
 
 
@@ -91,32 +92,33 @@ def _check_kind(kind: str) -> None:
 @guarded
 def scenario_show(
     name: Annotated[str, typer.Argument(help="Scenario name or TOML path.")] = "paper",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", "-s", help="Same as the argument.")
+    ] = None,
     debug: DebugOpt = False,
 ) -> None:
     """Print the resolved scenario (every key, defaults filled in) as TOML."""
     from dualarm.scenario import dumps_scenario, load_scenario
 
-    typer.echo(dumps_scenario(load_scenario(name)), nl=False)
+    typer.echo(dumps_scenario(load_scenario(scenario or name)), nl=False)
 
 
 @scenario_app.command("check")
 @guarded
 def scenario_check(
-    path: Annotated[str, typer.Argument(help="Scenario name or TOML path to validate.")],
+    path: Annotated[str, typer.Argument(help="Scenario name or TOML path to validate.")] = "paper",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", "-s", help="Same as the argument.")
+    ] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Validate a scenario: schema, values, and that the task's start and goal are reachable
-    inside the joint limits along the straight path."""
-    import numpy as np
+    """Validate a scenario: schema, values, and that the straight path from start to goal is
+    reachable, away from singularities (exit 2 otherwise) and inside the joint limits (exit 1)."""
+    from dualarm.plan.problem import check_path
+    from dualarm.scenario import load_scenario
 
-    from dualarm.model import DualArmSystem
-    from dualarm.scenario import as_array, load_scenario
-
-    sc = load_scenario(path)
-    system = DualArmSystem(sc)
-    z0, zf = as_array(sc.task.start), as_array(sc.task.goal)
-    path_z = z0 + np.linspace(0.0, 1.0, 2001)[:, None] * (zf - z0)
-    system.joint_angles(path_z, check_limits=True)
+    sc = load_scenario(scenario or path)
+    check_path(sc)
     typer.echo(f"{sc.source}: ok ({sc.name})")
 
 
