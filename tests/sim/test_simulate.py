@@ -308,3 +308,21 @@ def test_kernel_reference_matches_trajectory_evaluate():
         kernels._ref_eval(tr.breaks, tr.coefs, ti, out[0], out[1], out[2])
         want = np.stack(tr.evaluate(ti))
         np.testing.assert_allclose(out, want, rtol=0, atol=1e-12)  # same Horner arithmetic
+
+
+def test_compiled_inverse_dynamics_matches_the_model():
+    # the kernel's open-loop inverse dynamics (plan.problem.path_inverse_dynamics) against the
+    # numpy model along a path with velocities and accelerations: rounding only (1e-10 N m)
+    from dualarm.plan.problem import path_inverse_dynamics
+    from dualarm.sim.simulate import closed_loop
+    from dualarm.trajectory import task_trajectory
+
+    sc = dualarm.load_scenario("paper")
+    tr = task_trajectory(sc, "cubic", 1.3)
+    z, zd, zdd = tr.evaluate(np.linspace(0.0, 1.3, 301))
+    q, qd, tau = path_inverse_dynamics(closed_loop(sc), z, zd, zdd)
+    model = dualarm.DualArmSystem(sc)
+    np.testing.assert_allclose(q, model.joint_angles(z), rtol=0, atol=1e-12)
+    A, _ = model.velocity_maps(z, zd)
+    np.testing.assert_allclose(qd, (A @ zd[..., None])[..., 0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau, model.inverse_dynamics(z, zd, zdd), rtol=0, atol=1e-10)
