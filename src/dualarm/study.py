@@ -18,7 +18,7 @@ from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.ga import GenerationStats
 from dualarm.plan.optimize import optimize
 from dualarm.plan.result import PlanResult
-from dualarm.scenario import Scenario, load_scenario
+from dualarm.scenario import Scenario
 from dualarm.sim.simulate import Rollout, simulate
 
 PAPER_TF = {"cubic": 4.05724, "quintic": 2.5771}
@@ -103,14 +103,3 @@ def time_optimal_bound_cached(sc: Scenario) -> dict[str, Any]:
             _BOUNDS.clear()
         _BOUNDS[id(sc)] = hit
     return hit[1]
-
-
-def run_study(
-    scenarios: list[str],
-    seed: int = 0,
-    kinds: tuple[str, ...] = ("cubic", "quintic"),
-    callback: Callable[[GenerationStats], None] | None = None,
-) -> list[StudyCase]:
-    """Every case of the study, in order (scenario-major)."""
-    loaded = [load_scenario(s) for s in scenarios]
-    return [run_case(sc, k, seed, callback) for sc in loaded for k in kinds]
