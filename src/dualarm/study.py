@@ -64,6 +64,7 @@ class StudyCase:
                 self.open_plan_closed_rollout
             ).feasible,
             "binding": b.to_dict() if b else None,
+            "ga_optimum_grasp": self.ga_rollout.grasp_summary(),
             **self.extras,
         }
 
