@@ -89,8 +89,16 @@ def digital_paper():
     [(0.0, 1.0, 1e-3), (0.0, 1.0005, 1e-3), (0.3, 2.0, 1e-3), (0.0, 0.7, 3e-4)],
 )
 def test_sample_times_are_the_kernels(paper, t0, t_end, dt):
-    loop = ClosedLoop(_with(paper, "simulation", dt=dt))
-    np.testing.assert_array_equal(sample_times(t0, t_end, dt), loop.times(t0, t_end))
+    # the grid both implementations record on is the one the compiled kernel steps through
+    from dualarm.trajectory import polynomial_trajectory
+
+    sc = _with(paper, "simulation", dt=dt)
+    loop = ClosedLoop(sc)
+    tr = polynomial_trajectory("quintic", sc.task.start, sc.task.goal, 2.5, t0=t0)
+    bm, _ = loop.run([tr], t_end=t_end, record=False)
+    t = sample_times(t0, t_end, dt)
+    assert bm.samples[0] == len(t)
+    assert t[0] == t0 and t[-1] == t_end and np.all(np.diff(t) <= dt * (1 + 1e-9))
 
 
 def test_estimate_is_exact_for_consistent_measurements(paper, paper_system):

@@ -56,7 +56,7 @@ from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
 from dualarm.sim.plant import control_steps, friction, noise_sequence
-from dualarm.sim.simulate import Rollout
+from dualarm.sim.simulate import Rollout, sample_times
 from dualarm.trajectory.polynomial import Trajectory
 
 __all__ = [
@@ -75,17 +75,6 @@ class WorkspaceExitError(SimulationError):
     def __init__(self, time: float, cause: UnreachableError) -> None:
         self.time = float(time)
         super().__init__(f"reference simulation left the workspace at t = {time:.6g} s: {cause}")
-
-
-def sample_times(t0: float, t_end: float, dt: float) -> np.ndarray:
-    """(N,) sample times t0 + k dt [s], the last one at ``t_end`` (a shorter last step when the
-    span is not a multiple of dt, up to a 1e-9 dt rounding allowance), as the kernel's."""
-    span = t_end - t0
-    n_full = int(np.floor(span / dt + 1e-9))
-    extra = 1 if span - n_full * dt > 1e-12 * max(1.0, span) else 0
-    t = t0 + dt * np.arange(n_full + 1 + extra, dtype=float)
-    t[-1] = min(t[-1], t_end)
-    return t
 
 
 def _wrap(a: float) -> float:

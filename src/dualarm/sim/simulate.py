@@ -21,8 +21,18 @@ from dualarm.sim import kernels
 from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
-KIND_NAMES = ("joint_angle", "joint_velocity", "torque")
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
+
+
+def sample_times(t0: float, t_end: float, dt: float) -> np.ndarray:
+    """(N,) sample times t0 + k dt [s], the last one at ``t_end`` (a shorter last step when the
+    span is not a multiple of dt, up to a 1e-9 dt rounding allowance), as the kernel steps."""
+    span = t_end - t0
+    n_full = int(np.floor(span / dt + 1e-9))
+    extra = 1 if span - n_full * dt > 1e-12 * max(1.0, span) else 0
+    t = t0 + dt * np.arange(n_full + 1 + extra, dtype=float)
+    t[-1] = min(t[-1], t_end)
+    return t
 
 
 def balanced_order(work: np.ndarray, n_threads: int) -> np.ndarray:
@@ -144,15 +154,10 @@ class ClosedLoop:
         return self._noise
 
     def n_samples(self, t0: float, t_end: float) -> int:
-        span = t_end - t0
-        n_full = int(np.floor(span / self.dt + 1e-9))
-        return n_full + 1 + (1 if span - n_full * self.dt > 1e-12 * max(1.0, span) else 0)
+        return len(sample_times(t0, t_end, self.dt))
 
     def times(self, t0: float, t_end: float) -> np.ndarray:
-        n = self.n_samples(t0, t_end)
-        t = t0 + self.dt * np.arange(n, dtype=float)
-        t[-1] = min(t[-1], t_end)
-        return t
+        return sample_times(t0, t_end, self.dt)
 
     def run(
         self,
