@@ -172,3 +172,15 @@ def test_json_document_has_the_contract_keys(closed_bisect):
     assert set(d["binding"]) == {"kind", "arm", "joint", "time", "value", "limit"}
     assert set(d["margins"]) == {"joint_angle", "joint_velocity", "torque"}
     assert 0 <= d["margins"]["torque"] < 1e-5
+
+
+def test_gravity_beyond_the_torque_limit_is_infeasible(paper):
+    # holding the object still already needs ~20 N m at joint 1: with 5 N m motors no duration
+    # is feasible, an answer (exit 1), not bad input
+    weak = paper.replace(
+        arms=tuple(dataclasses.replace(a, torque_max=(5.0,) * 3) for a in paper.arms)
+    )
+    with pytest.raises(InfeasibleError, match="static torque"):
+        optimize(weak, "quintic", "exact")
+    with pytest.raises(InfeasibleError, match="upper bound"):
+        optimize(weak, "quintic", "bisect")

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm.errors import DualArmError, SimulationError, UnreachableError
+from dualarm.errors import DualArmError, InfeasibleError, SimulationError, UnreachableError
 from dualarm.model.arm import SINGULAR_TOL
+from dualarm.model.system import DualArmSystem
 from dualarm.plan.constraints import Margins, limits_array, margins_of
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
@@ -104,23 +105,15 @@ class PathProfile:
     def required_duration(self) -> tuple[float, str, int, float]:
         """The smallest feasible T: (T*, kind, joint index 0-5, u at the binding point).
 
-        Raises UnreachableError (joint angles) or DualArmError (static torque) when no
-        duration is feasible.
+        Raises InfeasibleError when no duration is feasible (the path leaves the joint limits,
+        or the static torque alone exceeds a limit).
         """
-        qm = np.minimum(self.q - self.limits[0], self.limits[1] - self.q)
-        if qm.min() < 0:
-            k, j = np.unravel_index(int(np.argmin(qm)), qm.shape)
-            arm, jj = divmod(int(j), 3)
-            raise UnreachableError(
-                arm + 1,
-                self.z0 + self.delta * self.unit.evaluate(self.u[k])[0],
-                f"joint limit on the path at u = {self.u[k]:.4f}: θ_{arm + 1}{jj + 1} = "
-                f"{self.q[k, j]:.4g} rad outside [{self.limits[0, j]:g}, {self.limits[1, j]:g}]",
-            )
+        s = self.unit.evaluate(self.u)[0][:, :1]
+        _check_path_limits(self.loop.model, self.z0 + self.delta * s, self.q)
         req_tau = _required_torque_T(self.G, self.D, self.limits[3])
         if not np.all(np.isfinite(req_tau)):
             k, j = np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape)
-            raise DualArmError(
+            raise InfeasibleError(
                 f"no duration is feasible: the static torque of arm {j // 3 + 1} joint "
                 f"{j % 3 + 1} at u = {self.u[k]:.4f} is {self.G[k, j]:.4g} N m, beyond the "
                 f"limit {self.limits[3, j]:g} N m"
@@ -224,14 +217,16 @@ def check_path(scenario: Scenario, n: int = PATH_CHECK_POINTS) -> None:
         (bad input)
     InfeasibleError : the path itself leaves the joint limits, so no duration can be feasible
     """
-    from dualarm.errors import InfeasibleError
-    from dualarm.model.system import DualArmSystem
-
     system = DualArmSystem(scenario)
     z0, zf = as_array(scenario.task.start), as_array(scenario.task.goal)
     _ = system.start_configuration  # raises when the start is outside the joint limits
     path = z0 + np.linspace(0.0, 1.0, n)[:, None] * (zf - z0)
-    q = system.joint_angles(path)
+    _check_path_limits(system, path, system.joint_angles(path))
+
+
+def _check_path_limits(system: DualArmSystem, path: np.ndarray, q: np.ndarray) -> None:
+    """InfeasibleError when the joint angles q along the path leave the limits: a path that
+    does so is infeasible whatever the duration."""
     try:
         system.check_joint_limits(path, q)
     except UnreachableError as exc:
