@@ -24,6 +24,16 @@ from dualarm.trajectory.polynomial import Trajectory
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
 
 
+def end_times(
+    trajectories: Sequence[Trajectory], t_end: Sequence[float] | float | None
+) -> np.ndarray:
+    """(B,) end time [s] of each rollout: ``t_end`` (one for all, or one each), else each
+    reference's own end."""
+    if t_end is None:
+        return np.array([tr.breaks[-1] for tr in trajectories], dtype=float)
+    return np.broadcast_to(np.asarray(t_end, dtype=float), (len(trajectories),)).copy()
+
+
 def sample_times(t0: float, t_end: float, dt: float) -> np.ndarray:
     """(N,) sample times t0 + k dt [s], the last one at ``t_end`` (a shorter last step when the
     span is not a multiple of dt, up to a 1e-9 dt rounding allowance), as the kernel steps."""
@@ -173,10 +183,7 @@ class ClosedLoop:
             raise SimulationError("no trajectory to simulate")
         nb = len(trajs)
         t0 = np.array([tr.t0 for tr in trajs])
-        if t_end is None:
-            ends = np.array([tr.breaks[-1] for tr in trajs], dtype=float)
-        else:
-            ends = np.broadcast_to(np.asarray(t_end, dtype=float), (nb,)).copy()
+        ends = end_times(trajs, t_end)
         if not np.all(np.isfinite(ends)) or np.any(ends <= t0):
             raise SimulationError(f"end time must be finite and after the start, got {ends}")
         P = max(len(tr.coefs) for tr in trajs)
@@ -364,14 +371,10 @@ def simulate_batch(
         "velocity_max": m.velocity_max,
         "torque_max": m.torque_max,
     }
+    ends = end_times(trajectories, t_end)
     for b, tr in enumerate(trajectories):
         n = int(bm.samples[b])
-        end = (
-            tr.breaks[-1]
-            if t_end is None
-            else float(np.broadcast_to(t_end, (len(trajectories),))[b])
-        )
-        t = loop.times(tr.t0, end)[:n]
+        t = loop.times(tr.t0, ends[b])[:n]
         zr, zdr, zddr = tr.evaluate(t)
         W = rec["wrench"][b, :n]
         z = rec["z"][b, :n]
