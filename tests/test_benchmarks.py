@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -11,6 +12,34 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "benchmarks" / "run.py"
+
+
+def _load_timing():
+    """benchmarks/timing.py (no imports of its siblings), under a name that cannot clash."""
+    spec = importlib.util.spec_from_file_location(
+        "_bench_timing", ROOT / "benchmarks" / "timing.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_paired_ratio_is_the_median_of_round_ratios():
+    timing = _load_timing()
+    num = {"samples_s": [2.0, 9.0, 3.0]}
+    den = {"samples_s": [1.0, 3.0, 1.0]}
+    assert timing.paired_ratio(num, den) == 3.0  # ratios 2, 3, 3; not median(num) / median(den)
+
+
+def test_measure_interleaved_runs_round_robin_after_warmup():
+    timing = _load_timing()
+    calls: list[str] = []
+    stats = timing.measure_interleaved(
+        [(None, lambda: calls.append("a")), (None, lambda: calls.append("b"))], 3, warmup=1
+    )
+    assert calls == ["a", "b"] * 4
+    assert [m["n"] for m in stats] == [3, 3]
+    assert all(len(m["samples_s"]) == 3 and m["min_s"] <= m["median_s"] for m in stats)
 
 
 @pytest.fixture(scope="module")

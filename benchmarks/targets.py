@@ -1,0 +1,110 @@
+"""The team's targets, judged against a full run (a quick run measures other sizes)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from config import Config
+
+TARGET_ROLLOUT_MS = 5.0  # 2-s quintic, dt = 1 ms, one core, warm, record=False
+TARGET_REFERENCE_SPEEDUP = 300.0  # vs simulate_reference in the same run
+TARGET_PARALLEL_FRACTION = 0.75  # batch of 30 "uses both cores": speed-up >= 0.75 x threads
+TARGET_GA_S = 2.0
+TARGET_BISECT_S = 0.3
+TARGET_EXACT_S = 0.05
+
+PLANNER_TARGETS = (("ga", TARGET_GA_S), ("bisect", TARGET_BISECT_S), ("exact", TARGET_EXACT_S))
+PLANNER_LABELS = {"ga": "GA (30x20, closed loop)", "bisect": "bisection (closed loop)"}
+
+
+def _target(what: str, goal: str, measured: str, met: bool | None) -> dict[str, Any]:
+    """One row of the report's ``targets`` (``met`` None: not judged)."""
+    return {"target": what, "goal": goal, "measured": measured, "met": met}
+
+
+def _rollout_targets(ro: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """The one-core rollout time, and the speed-up over the scipy reference."""
+    if "one_core_record_false_s" not in ro:
+        return []
+    ms = ro["one_core_record_false_s"] * 1e3
+    out = [
+        _target(
+            f"{ro['horizon_s']:g}-s quintic rollout, dt = 1 ms, one core, warm, record=False",
+            f"<= {TARGET_ROLLOUT_MS:g} ms (2-s horizon)",
+            f"{ms:.2f} ms",
+            ms <= TARGET_ROLLOUT_MS if not cfg.quick else None,
+        )
+    ]
+    runs = ro.get("reference", {}).get("runs", [])
+    if not runs:
+        out.append(
+            _target(
+                "speed-up over simulate_reference", f">= {TARGET_REFERENCE_SPEEDUP:g}x", "n/a", None
+            )
+        )
+        return out
+    worst = min(runs, key=lambda r: r["speedup_vs_one_core_record_true"])
+    out.append(
+        _target(
+            "speed-up over simulate_reference (same run, kernel record=True, one core)",
+            f">= {TARGET_REFERENCE_SPEEDUP:g}x",
+            ", ".join(
+                f"{r['speedup_vs_one_core_record_true']:.0f}x (rtol {r['rtol']:g})" for r in runs
+            ),
+            worst["speedup_vs_one_core_record_true"] >= TARGET_REFERENCE_SPEEDUP,
+        )
+    )
+    return out
+
+
+def _batch_targets(ba: dict[str, Any]) -> list[dict[str, Any]]:
+    """A batch of 30 uses every core: its paired parallel speed-up, the worst horizon."""
+    threads = max(ba.get("threads", [1]))
+    b30 = [s for s in ba.get("speedup", []) if s["batch"] == 30]
+    if not b30:
+        return []
+    worst = min(s["parallel_speedup"] for s in b30)
+    goal = TARGET_PARALLEL_FRACTION * threads
+    return [
+        _target(
+            f"a batch of 30 uses all {threads} cores (parallel speed-up, horizons 1-4 s)",
+            f">= {goal:.2g}x",
+            ", ".join(f"{s['parallel_speedup']:.2f}x ({s['horizon_s']:g} s)" for s in b30),
+            worst >= goal if threads > 1 else None,
+        )
+    ]
+
+
+def _planner_targets(op: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """Each method's wall time, judged on the worst scenario / kind case."""
+    rows = [r for r in op.get("rows", []) if "wall_s" in r]
+    out = []
+    for method, goal in PLANNER_TARGETS:
+        mine = [r for r in rows if r["method"] == method]
+        if not mine:
+            continue
+        worst = max(mine, key=lambda r: r["wall_s"])
+        paper_q = next(
+            (r for r in mine if r["scenario"] == "paper" and r["kind"] == "quintic"), None
+        )
+        measured = f"worst {worst['wall_s']:.3g} s ({worst['scenario']} {worst['kind']})"
+        if paper_q is not None:
+            measured += f"; paper quintic {paper_q['wall_s']:.3g} s"
+        out.append(
+            _target(
+                PLANNER_LABELS.get(method, "exact (open loop)"),
+                f"<= {goal:g} s",
+                measured,
+                worst["wall_s"] <= goal if not cfg.quick else None,
+            )
+        )
+    return out
+
+
+def targets(report: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """The team's targets against this run (only meaningful for the full run)."""
+    return [
+        *_rollout_targets(report.get("rollout", {}), cfg),
+        *_batch_targets(report.get("batch", {})),
+        *_planner_targets(report.get("optimize", {}), cfg),
+    ]
