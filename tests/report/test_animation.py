@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 from PIL import Image, ImageSequence
 
 from dualarm.errors import OutputError
+from dualarm.report import scene
 from dualarm.report.animation import (
     animate,
     box_corners,
@@ -37,6 +38,7 @@ def test_box_corners():
     # turned by 90°: the width now lies along y
     np.testing.assert_allclose(np.ptp(c, axis=0), [0.2, 0.3], atol=1e-12)
     assert box_corners((0.3, 0.2), np.zeros((5, 3))).shape == (5, 4, 2)
+    assert box_corners is scene.box_corners  # drawn in report.scene, importable from here
 
 
 def test_animate_gif(tmp_path, paper_system, short_rollout):

@@ -1,4 +1,5 @@
-"""Rollout, convergence and comparison figures: the files exist and are valid images."""
+"""Rollout, convergence and comparison figures: the files exist and are valid images; the
+joint figures' legends name the limits they draw."""
 
 from __future__ import annotations
 
@@ -7,16 +8,16 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgba
+from matplotlib.figure import Figure
 from PIL import Image
 
-from dualarm.report.figures import (
-    FIGURE_NAMES,
-    TorqueSeries,
-    as_torque_series,
-    comparison_figure,
-    convergence_figure,
-    rollout_figures,
-)
+from dualarm.report import comparison, convergence, figures
+from dualarm.report.comparison import TorqueSeries, as_torque_series, comparison_figure
+from dualarm.report.convergence import convergence_figure
+from dualarm.report.figures import FIGURE_NAMES, rollout_figures
+from dualarm.report.style import JOINT_COLORS, limit_lines
 
 
 def _check_png(path, min_w=300, min_h=200):
@@ -53,6 +54,75 @@ def test_rollout_figures_saturation_and_limits(tmp_path, realistic_rollout):
     assert len(paths) == len(FIGURE_NAMES)
     for p in paths:
         _check_png(p, 200, 150)
+
+
+def _limit_entries(ax):
+    """(text, colour) of the legend entries that name a limit."""
+    leg = ax.get_legend()
+    return [
+        (text.get_text(), to_rgba(handle.get_color()))
+        for text, handle in zip(leg.get_texts(), leg.legend_handles, strict=True)
+        if "limit" in text.get_text()
+    ]
+
+
+def _joint_figure(name, rollout, limits=None):
+    lim = figures._limits(rollout, limits)
+    return figures._FIGURES[name](rollout, lim, None, "test")
+
+
+def test_joint_angle_legend_has_each_joints_limits(short_rollout):
+    # the paper's joint 1 has other angle limits than joints 2 and 3: one entry per joint,
+    # in the joint's colour
+    fig = _joint_figure("joint_angles", short_rollout)
+    for arm, ax in enumerate(fig.axes[:2], start=1):
+        assert _limit_entries(ax) == [
+            (f"$\\theta_{{{arm}{j + 1}}}$ limits", to_rgba(JOINT_COLORS[j])) for j in range(3)
+        ]
+    fig.clear()
+
+
+def test_shared_limits_have_one_legend_entry(short_rollout):
+    # equal torque limits on every joint: their lines coincide, one entry
+    fig = _joint_figure("joint_torques", short_rollout)
+    for ax in fig.axes[:2]:
+        assert [text for text, _ in _limit_entries(ax)] == ["±torque limit"]
+    fig.clear()
+    fig = _joint_figure("joint_torques", short_rollout, {"torque_max": [10, 20, 30, 10, 20, 30]})
+    assert [text for text, _ in _limit_entries(fig.axes[1])] == [
+        f"±$\\tau_{{2{j}}}$ limit" for j in (1, 2, 3)
+    ]
+    fig.clear()
+
+
+def test_limit_lines_label_the_first_finite_line():
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+
+    def labels():
+        return [line.get_label() for line in ax.lines if not line.get_label().startswith("_")]
+
+    lo, hi = np.array([-np.inf, -1.0, -2.0]), np.array([1.0, 1.0, np.inf])
+    limit_lines(ax, lo, hi, "limits", ["a", "b", "c"])
+    assert len(ax.lines) == 4  # infinite limits are not drawn
+    assert labels() == ["a", "b", "c"]
+    ax.clear()
+    limit_lines(ax, None, np.array([np.inf, 2.0, 2.0]), "shared", ["a", "b", "c"])
+    assert labels() == ["b", "c"]  # joint 1 has no limit
+    ax.clear()
+    limit_lines(ax, -np.full(3, 2.0), np.full(3, 2.0), "shared", ["a", "b", "c"])
+    assert len(ax.lines) == 6 and labels() == ["shared"]
+    ax.clear()
+    limit_lines(ax, np.array([np.inf, 0.0, 1.0]), None, "one", None)
+    assert labels() == ["one"]  # without joint labels: one entry, on the first drawn line
+
+
+def test_figures_keeps_the_names_imported_from_it():
+    assert figures.convergence_figure is convergence.convergence_figure
+    assert figures.comparison_figure is comparison.comparison_figure
+    assert figures.TorqueSeries is comparison.TorqueSeries
+    assert figures.as_torque_series is comparison.as_torque_series
 
 
 def test_rollout_figures_bad_binding(tmp_path, short_rollout):

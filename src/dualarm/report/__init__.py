@@ -10,6 +10,8 @@ from dualarm.report.animation import (
     frame_indices,
     snapshot_figure,
 )
+from dualarm.report.comparison import TorqueSeries, as_torque_series, comparison_figure
+from dualarm.report.convergence import convergence_figure
 from dualarm.report.export import (
     atomic_path,
     ensure_dir,
@@ -22,14 +24,7 @@ from dualarm.report.export import (
     write_json_atomic,
     write_text_atomic,
 )
-from dualarm.report.figures import (
-    FIGURE_NAMES,
-    TorqueSeries,
-    as_torque_series,
-    comparison_figure,
-    convergence_figure,
-    rollout_figures,
-)
+from dualarm.report.figures import FIGURE_NAMES, rollout_figures
 
 __all__ = [
     "FIGURE_NAMES",
