@@ -118,7 +118,7 @@ def test_diverging_simulation_is_an_infeasible_result(tmp_path):
     assert r.exit_code == 1 and "diverged" in r.stdout
     d = json.loads(js.read_text())
     assert d["feasible"] is False and "diverged" in d["status"]
-    ro = dualarm.sim.simulate.simulate(
+    ro = dualarm.sim.simulate(
         dualarm.load_scenario(f),
         dualarm.trajectory.task_trajectory(dualarm.load_scenario(f), "quintic", 2.0),
     )

@@ -1,7 +1,7 @@
 """dualarm: minimum-time trajectories for a cooperating dual-arm robot, checked on the closed
 loop of its own controller.
 
-The curated public API (DESIGN.md §7). The simulator and the planner load on first use, so
+The curated public API (docs/architecture.md, "Public API"). The simulator and the planner load on first use, so
 that ``import dualarm`` stays light.
 """
 
@@ -18,8 +18,7 @@ from dualarm.errors import (
 from dualarm.model import DualArmSystem
 from dualarm.scenario import Scenario, load_scenario
 from dualarm.trajectory import Trajectory, polynomial_trajectory, task_trajectory
-
-__version__ = "0.1.0"
+from dualarm.version import __version__
 
 _LAZY = {
     "simulate": "dualarm.sim.simulate",

@@ -24,9 +24,8 @@ from dualarm.plan.bound import (
     path_coefficients,
     time_optimal_bound,
 )
-from dualarm.plan.problem import path_inverse_dynamics
 from dualarm.scenario import as_array
-from dualarm.sim.simulate import closed_loop
+from dualarm.sim import ClosedLoop
 
 
 @pytest.fixture(scope="module")
@@ -51,11 +50,9 @@ def test_decomposition_matches_inverse_dynamics(paper):
     s = rng.uniform(0.0, 1.0, 200)
     sd = rng.uniform(0.0, 3.0, 200)
     sdd = rng.uniform(-20.0, 20.0, 200)
-    a, b, c, V = path_coefficients(paper, s)
+    a, b, c, V = path_coefficients(ClosedLoop(paper), s)
     z, delta = _path(paper, s)
-    _, qd, tau = path_inverse_dynamics(
-        closed_loop(paper), z, sd[:, None] * delta, sdd[:, None] * delta
-    )
+    _, qd, tau = ClosedLoop(paper).inverse_dynamics(z, sd[:, None] * delta, sdd[:, None] * delta)
     pred = a * sdd[:, None] + b * sd[:, None] ** 2 + c
     np.testing.assert_allclose(pred, tau, rtol=0, atol=1e-9)
     np.testing.assert_allclose(V * sd[:, None], qd, rtol=0, atol=1e-9)
@@ -66,10 +63,10 @@ def test_coefficients_match_python_model(paper):
     """The compiled coefficients agree with the numpy model's inverse dynamics (an independent
     implementation): 1e-9 N m, rounding only."""
     s = np.linspace(0.0, 1.0, 7)
-    a, b, c, _ = path_coefficients(paper, s)
+    a, b, c, _ = path_coefficients(ClosedLoop(paper), s)
     z, delta = _path(paper, s)
     model = DualArmSystem(paper)
-    q = closed_loop(paper).model.joint_angles(z)
+    q = ClosedLoop(paper).model.joint_angles(z)
     zero = np.zeros_like(z)
     d = np.broadcast_to(delta, z.shape)
     c_py = model.inverse_dynamics(z, zero, zero, q=q)
@@ -114,7 +111,7 @@ def test_recheck_independent_inverse_dynamics(paper, bound):
     t = bound.t[::10]
     z, zd, zdd = ref.evaluate(t)
     np.testing.assert_allclose(z, bound.z[::10], rtol=0, atol=1e-12)
-    q = closed_loop(paper).model.joint_angles(z)
+    q = ClosedLoop(paper).model.joint_angles(z)
     tau = DualArmSystem(paper).inverse_dynamics(z, zd, zdd, q=q)
     np.testing.assert_allclose(tau, bound.tau[::10], rtol=0, atol=1e-9)
     assert np.max(np.abs(tau) / DualArmSystem(paper).torque_max) <= 1.001

@@ -62,6 +62,9 @@ class DualArmSystem:
         self.joint_max = np.concatenate([as_array(a.joint_max) for a in scenario.arms])
         self.velocity_max = np.concatenate([as_array(a.velocity_max) for a in scenario.arms])
         self.torque_max = np.concatenate([as_array(a.torque_max) for a in scenario.arms])
+        self.limits = np.stack([self.joint_min, self.joint_max, self.velocity_max, self.torque_max])
+        """(4, 6) the limits of eq. 19 in one array: joint min, joint max [rad], velocity max
+        [rad/s], torque max [N m]."""
         self._start_q: np.ndarray | None = None
 
     @classmethod

@@ -1,13 +1,13 @@
 """Minimum-time planning with the controller in the loop (eq. 18-19)."""
 
-from dualarm.plan.constraints import KINDS, Binding, Margins, rollout_margins
+from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
 from dualarm.plan.optimize import METHODS, optimize
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
 from dualarm.plan.search import bisect, exact
 
 __all__ = [
-    "KINDS",
+    "CONSTRAINTS",
     "METHODS",
     "Binding",
     "DurationProblem",

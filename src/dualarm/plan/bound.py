@@ -44,10 +44,10 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.constraints import limits_array, rollout_margins
-from dualarm.plan.problem import is_rest_to_rest, path_inverse_dynamics
+from dualarm.plan.constraints import rollout_margins
+from dualarm.plan.problem import is_rest_to_rest
 from dualarm.scenario import Scenario, as_array
-from dualarm.sim.simulate import closed_loop, simulate
+from dualarm.sim import ClosedLoop, simulate
 from dualarm.trajectory.polynomial import Trajectory
 
 TORQUE_TOLERANCE = 1e-3
@@ -167,24 +167,25 @@ class _StraightPath:
 
 
 def path_coefficients(
-    scenario: Scenario, s: np.ndarray, check_limits: bool = False
+    closed_loop: ClosedLoop, s: np.ndarray, check_limits: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """a, b, c (N, 6) of τ = a s̈ + b ṡ² + c and V (N, 6) of q̇ = V ṡ on the straight path.
 
     ``check_limits`` raises UnreachableError where the path leaves the joint angle limits.
     """
-    loop = closed_loop(scenario)
+    loop = closed_loop
+    scenario = loop.scenario
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
     s = np.asarray(s, dtype=float)
     z = z0 + s[:, None] * delta
     zero = np.zeros_like(z)
     dirn = np.broadcast_to(delta, z.shape)
-    q, _, c = path_inverse_dynamics(loop, z, zero, zero)
+    q, _, c = loop.inverse_dynamics(z, zero, zero)
     if check_limits:
         loop.model.check_joint_limits(z, q)
-    _, _, tau_a = path_inverse_dynamics(loop, z, zero, dirn)
-    _, V, tau_b = path_inverse_dynamics(loop, z, dirn, zero)
+    _, _, tau_a = loop.inverse_dynamics(z, zero, dirn)
+    _, V, tau_b = loop.inverse_dynamics(z, dirn, zero)
     return tau_a - c, tau_b - c, c, V
 
 
@@ -280,7 +281,11 @@ def _static_check(s: np.ndarray, c: np.ndarray, tmax: np.ndarray) -> None:
 
 
 def time_optimal_bound(
-    scenario: Scenario, grid_points: int = 1000, check_points: int = 20001
+    scenario: Scenario,
+    grid_points: int = 1000,
+    check_points: int = 20001,
+    *,
+    closed_loop: ClosedLoop | None = None,
 ) -> TimeOptimalBound:
     """The time-optimal rest-to-rest motion along the task's straight path (toppra).
 
@@ -288,6 +293,8 @@ def time_optimal_bound(
     ----------
     grid_points : points of the uniform s grid given to toppra
     check_points : uniform time samples of the open-loop re-check
+    closed_loop : the scenario's :class:`ClosedLoop` when the caller already built it (its
+        model gives the inverse dynamics)
 
     Raises
     ------
@@ -306,15 +313,15 @@ def time_optimal_bound(
             f"need grid_points >= 3 and check_points >= 2, got {grid_points}, {check_points}"
         )
     t_start = time.perf_counter()
-    loop = closed_loop(scenario)
-    limits = limits_array(loop.model)
+    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    limits = loop.model.limits
     tmax, vmax = limits[3], limits[2]
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
     if not np.any(delta):
         raise DualArmError("the task's start and goal coincide: there is no path to time")
     s = np.linspace(0.0, 1.0, int(grid_points))
-    coeffs = path_coefficients(scenario, s, check_limits=True)
+    coeffs = path_coefficients(loop, s, check_limits=True)
     _static_check(s, coeffs[2], tmax)
 
     scale = 1.0
@@ -322,7 +329,7 @@ def time_optimal_bound(
         lim = limits.copy()
         lim[2:] *= scale
         sd = _solve(scenario, s, coeffs, lim)
-        bound = _recheck(scenario, s, sd, z0, delta, tmax, vmax, int(check_points), scale)
+        bound = _recheck(loop, s, sd, z0, delta, tmax, vmax, int(check_points), scale)
         excess = max(bound.max_torque_ratio, bound.max_velocity_ratio) - 1.0
         if excess <= TORQUE_TOLERANCE or attempt == RETRIES:
             break
@@ -331,7 +338,7 @@ def time_optimal_bound(
 
 
 def _recheck(
-    scenario: Scenario,
+    loop: ClosedLoop,
     s: np.ndarray,
     sd: np.ndarray,
     z0: np.ndarray,
@@ -342,7 +349,6 @@ def _recheck(
     scale: float,
 ) -> TimeOptimalBound:
     """Evaluate the parameterization on a fine time grid with the inverse dynamics."""
-    loop = closed_loop(scenario)
     proto = TimeOptimalBound(
         duration=0.0,
         s_grid=s,
@@ -368,13 +374,13 @@ def _recheck(
     ref = proto.reference()
     t = np.linspace(0.0, T, check_points)
     z, zd, zdd = ref.evaluate(t)
-    _, qd, tau = path_inverse_dynamics(loop, z, zd, zdd)
+    _, qd, tau = loop.inverse_dynamics(z, zd, zdd)
     # Both sides of every segment boundary (the acceleration jumps there).
     sdd = proto.sdd
     zk = z0 + s[1:-1, None] * delta
     zdk = sd[1:-1, None] * delta
-    _, _, tau_l = path_inverse_dynamics(loop, zk, zdk, sdd[:-1, None] * delta)
-    _, _, tau_r = path_inverse_dynamics(loop, zk, zdk, sdd[1:, None] * delta)
+    _, _, tau_l = loop.inverse_dynamics(zk, zdk, sdd[:-1, None] * delta)
+    _, _, tau_r = loop.inverse_dynamics(zk, zdk, sdd[1:, None] * delta)
     tau_ratio = max(
         float(np.max(np.abs(tau) / tmax)),
         float(np.max(np.abs(tau_l) / tmax)),
@@ -394,7 +400,9 @@ def _recheck(
     )
 
 
-def closed_loop_check(scenario: Scenario, bound: TimeOptimalBound) -> dict[str, Any]:
+def closed_loop_check(
+    scenario: Scenario, bound: TimeOptimalBound, *, closed_loop: ClosedLoop | None = None
+) -> dict[str, Any]:
     """Simulate ``bound.reference()`` on the scenario's closed loop (controller and plant).
 
     Returns
@@ -406,7 +414,7 @@ def closed_loop_check(scenario: Scenario, bound: TimeOptimalBound) -> dict[str, 
     (max |z_ref - z| over samples and components, m or rad), ``tracking_error_position_max`` [m]
     and ``tracking_error_angle_max`` [rad], ``status`` and ``duration`` [s].
     """
-    ro = simulate(scenario, bound.reference())
+    ro = simulate(scenario, bound.reference(), closed_loop=closed_loop)
     tmax = ro.limits["torque_max"]
     if len(ro.t) == 0:
         raise DualArmError(f"the closed loop produced no sample ({ro.status})")

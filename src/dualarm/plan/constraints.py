@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from dualarm.model.system import DualArmSystem
-    from dualarm.sim.simulate import Rollout
+    from dualarm.sim import Rollout
 
-KINDS = ("joint_angle", "joint_velocity", "torque")
+CONSTRAINTS = ("joint_angle", "joint_velocity", "torque")
+"""The constraint kinds of eq. 19, in the order of the rows of :class:`Margins`."""
 
 FAILURE_PENALTY = 10.0
 """Violation added when a simulation cannot finish (left the workspace, singular, diverged)."""
@@ -56,7 +56,7 @@ class Binding:
 
 @dataclass(frozen=True, eq=False)
 class Margins:
-    """Per kind (rows, in the order of KINDS) and joint (6 columns) the smallest margin, the
+    """Per kind (rows, in the order of CONSTRAINTS) and joint (6 columns) the smallest margin, the
     time [s] and the value where it occurred; ``status`` 0 when the rollout completed."""
 
     margin: np.ndarray
@@ -69,7 +69,7 @@ class Margins:
     @property
     def by_kind(self) -> dict[str, float]:
         """Smallest margin of each kind (DESIGN.md §6 ``margins``)."""
-        return {k: float(self.margin[i].min()) for i, k in enumerate(KINDS)}
+        return {k: float(self.margin[i].min()) for i, k in enumerate(CONSTRAINTS)}
 
     @property
     def completed(self) -> bool:
@@ -97,7 +97,7 @@ class Margins:
         else:  # symmetric limits: the magnitude, as in DESIGN.md §6
             limit = float(self.limits[i + 1, j])
         return Binding(
-            KINDS[i],
+            CONSTRAINTS[i],
             int(j // 3 + 1),
             int(j % 3 + 1),
             float(self.time[i, j]),
@@ -105,11 +105,6 @@ class Margins:
             limit,
             float(self.margin[i, j]),
         )
-
-
-def limits_array(system: DualArmSystem) -> np.ndarray:
-    """(4, 6): joint min, joint max, velocity max, torque max of a DualArmSystem."""
-    return np.stack([system.joint_min, system.joint_max, system.velocity_max, system.torque_max])
 
 
 def margins_of(
@@ -142,8 +137,7 @@ def margins_of(
 
 def rollout_margins(rollout: Rollout) -> Margins:
     """Margins of a recorded :class:`~dualarm.sim.simulate.Rollout` (the controller's torque)."""
-    lim = rollout.limits
-    limits = np.stack([lim["joint_min"], lim["joint_max"], lim["velocity_max"], lim["torque_max"]])
+    limits = np.stack(list(rollout.limits.values()))  # the rows of DualArmSystem.limits
     reason = "" if rollout.status_code == 0 else rollout.status
     return margins_of(
         rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason

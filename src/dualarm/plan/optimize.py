@@ -8,13 +8,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from dualarm import __version__
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
 from dualarm.plan.search import bisect, exact
 from dualarm.scenario import Scenario, load_scenario
+from dualarm.sim import ClosedLoop
+from dualarm.version import __version__
 
 METHODS = ("ga", "bisect", "exact")
 
@@ -44,6 +45,7 @@ def optimize(
     bounds: tuple[float, float] | None = None,
     tol: float = 1e-6,
     callback: Callable[[GenerationStats], None] | None = None,
+    closed_loop: ClosedLoop | None = None,
 ) -> PlanResult:
     """Shortest feasible duration of the scenario's task with a ``trajectory`` polynomial.
 
@@ -56,6 +58,8 @@ def optimize(
     seed : seeds the GA (the plant's noise has its own seed in the scenario)
     bounds : search interval [s]; default the scenario's optimizer.duration_bounds
     callback : called after each GA generation
+    closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
+        built it (docs/architecture.md: build it once, pass it down)
 
     Raises
     ------
@@ -74,7 +78,7 @@ def optimize(
     lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
-    problem = DurationProblem(sc, trajectory, loop)
+    problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
     t_start = time.perf_counter()
     notes: tuple[str, ...] = ()
     history: tuple[GenerationStats, ...] = ()

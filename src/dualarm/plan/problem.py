@@ -5,7 +5,8 @@ with the controller in the loop, and the controller's torques and the measured j
 are checked at every simulation step. ``loop = "open"`` (what the paper calls previous
 studies): the torques are the inverse dynamics of the ideal reference. For rest-to-rest
 polynomials the open loop is evaluated in closed form along the fixed path: the torque is
-τ(u) = G̃(u) + D(u) / T² and the joint velocity V(u) / T, with u = (t - t0) / T (DESIGN.md §9).
+τ(u) = G̃(u) + D(u) / T² and the joint velocity V(u) / T, with u = (t - t0) / T
+(docs/architecture.md, "The exact optimum").
 Units: s, rad, rad/s, N m.
 """
 
@@ -15,21 +16,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm.errors import DualArmError, InfeasibleError, SimulationError, UnreachableError
-from dualarm.model.arm import SINGULAR_TOL
+from dualarm.errors import DualArmError, InfeasibleError, UnreachableError
 from dualarm.model.system import DualArmSystem
-from dualarm.plan.constraints import Margins, limits_array, margins_of
+from dualarm.plan.constraints import Margins, margins_of
 from dualarm.scenario import Scenario, as_array
-from dualarm.sim import kernels
-from dualarm.sim.simulate import ClosedLoop, closed_loop
-from dualarm.trajectory.polynomial import KINDS, Trajectory, polynomial_trajectory, task_trajectory
+from dualarm.sim import WORKSPACE, ClosedLoop
+from dualarm.trajectory.polynomial import (
+    Trajectory,
+    check_polynomial_kind,
+    polynomial_trajectory,
+    task_trajectory,
+)
 
 LOOPS = ("closed", "open")
 PROFILE_POINTS = 5001
 """Grid of the closed-form open loop; grid minima are refined (parabolic fits for the margins,
 bounded scalar maximisation for the exact optimum), so the grid only has to find the peaks."""
-
-_PROFILES: dict[tuple[int, str], PathProfile] = {}
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,12 +67,12 @@ class PathProfile:
     velocity V(u) at T = 1.
     """
 
-    def __init__(self, scenario: Scenario, kind: str, n: int = PROFILE_POINTS) -> None:
-        self.scenario = scenario
+    def __init__(self, closed_loop: ClosedLoop, kind: str, n: int = PROFILE_POINTS) -> None:
+        self.scenario = closed_loop.scenario
         self.kind = kind
-        self.loop = closed_loop(scenario)
-        self.limits = limits_array(self.loop.model)
-        task = scenario.task
+        self.closed_loop = closed_loop
+        self.limits = closed_loop.model.limits
+        task = self.scenario.task
         self.z0 = as_array(task.start)
         self.delta = as_array(task.goal) - self.z0
         self.unit = polynomial_trajectory(kind, np.zeros(3), np.ones(3), 1.0)
@@ -83,8 +85,8 @@ class PathProfile:
         zd = self.delta * sd[:, None]
         zdd = self.delta * sdd[:, None]
         zero = np.zeros_like(z)
-        q, _, G = path_inverse_dynamics(self.loop, z, zero, zero)
-        _, V, tau1 = path_inverse_dynamics(self.loop, z, zd, zdd)
+        q, _, G = self.closed_loop.inverse_dynamics(z, zero, zero)
+        _, V, tau1 = self.closed_loop.inverse_dynamics(z, zd, zdd)
         return q, G, tau1 - G, V
 
     def margins(self, T: float) -> Margins:
@@ -109,7 +111,7 @@ class PathProfile:
         or the static torque alone exceeds a limit).
         """
         s = self.unit.evaluate(self.u)[0][:, :1]
-        _check_path_limits(self.loop.model, self.z0 + self.delta * s, self.q)
+        _check_path_limits(self.closed_loop.model, self.z0 + self.delta * s, self.q)
         req_tau = _required_torque_T(self.G, self.D, self.limits[3])
         if not np.all(np.isfinite(req_tau)):
             k, j = np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape)
@@ -171,40 +173,6 @@ def _parabola_min(v: np.ndarray, k: int) -> float:
     return float(b - (a - c) ** 2 / (8 * den))
 
 
-def path_inverse_dynamics(
-    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, q̇, τ) (N, 6) of the minimum-norm inverse dynamics along (z, ż, z̈) (N, 3), compiled.
-
-    Raises UnreachableError where the path leaves an arm's workspace or is singular.
-    """
-    n = len(z)
-    q = np.empty((n, 6))
-    qd = np.empty((n, 6))
-    tau = np.empty((n, 6))
-    status = np.zeros(2, dtype=np.int64)
-    z = np.ascontiguousarray(z, dtype=float)
-    kernels.inverse_dynamics_path(
-        loop.geo,
-        loop.dyn_c,
-        z,
-        np.ascontiguousarray(zd, float),
-        np.ascontiguousarray(zdd, float),
-        loop.q_ref,
-        SINGULAR_TOL,
-        q,
-        qd,
-        tau,
-        status,
-    )
-    if status[0] != 0:
-        loop.model.raw_joint_angles(z[status[1]])  # raises the precise UnreachableError
-        raise SimulationError(
-            f"inverse dynamics failed at sample {status[1]}: {kernels.STATUS_TEXT[int(status[0])]}"
-        )
-    return q, qd, tau
-
-
 PATH_CHECK_POINTS = 2001
 
 
@@ -243,11 +211,18 @@ class DurationProblem:
     ----------
     loop : "closed" (controller and plant simulated) or "open" (inverse dynamics of the
         reference)
+    closed_loop : the scenario's compiled closed loop, when the caller already built it
     """
 
-    def __init__(self, scenario: Scenario, kind: str, loop: str = "closed") -> None:
-        if kind not in KINDS:
-            raise DualArmError(f"trajectory must be one of {', '.join(KINDS)}, got {kind!r}")
+    def __init__(
+        self,
+        scenario: Scenario,
+        kind: str,
+        loop: str = "closed",
+        *,
+        closed_loop: ClosedLoop | None = None,
+    ) -> None:
+        check_polynomial_kind(kind)
         if loop not in LOOPS:
             raise DualArmError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
         self.scenario = scenario
@@ -256,8 +231,10 @@ class DurationProblem:
         self.evaluations = 0
         if is_rest_to_rest(scenario):
             check_path(scenario)
-        self.sim = closed_loop(scenario)
-        self.limits = limits_array(self.sim.model)
+        self.closed_loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+        if self.closed_loop.scenario is not scenario:
+            raise DualArmError("closed_loop was built for another scenario")
+        self.limits = self.closed_loop.model.limits
         self._profile: PathProfile | None = None
 
     @property
@@ -269,14 +246,7 @@ class DurationProblem:
                     "the closed-form open loop needs a rest-to-rest task "
                     "(zero boundary velocities and accelerations)"
                 )
-            key = (id(self.scenario), self.kind)
-            prof = _PROFILES.get(key)
-            if prof is None or prof.scenario is not self.scenario:
-                prof = PathProfile(self.scenario, self.kind)
-                if len(_PROFILES) > 16:
-                    _PROFILES.clear()
-                _PROFILES[key] = prof
-            self._profile = prof
+            self._profile = PathProfile(self.closed_loop, self.kind)
         return self._profile
 
     def trajectory(self, duration: float) -> Trajectory:
@@ -299,24 +269,22 @@ class DurationProblem:
                 return [Evaluation(float(d), self.profile.margins(float(d))) for d in T]
             return [Evaluation(float(d), self._open_sampled(float(d))) for d in T]
         trajs = [self.trajectory(float(d)) for d in T]
-        bm, _ = self.sim.run(trajs, record=False, stop_on_violation=stop_on_violation)
+        bm, _ = self.closed_loop.run(trajs, record=False, stop_on_violation=stop_on_violation)
         out = []
         for b, d in enumerate(T):
             st = int(bm.status[b])
-            reason = "" if st == 0 else kernels.STATUS_TEXT[st]
+            reason = self.closed_loop.status_text(st)
             m = Margins(bm.margin[b], bm.times[b], bm.value[b], self.limits, st, reason)
             out.append(Evaluation(float(d), m))
         return out
 
     def _open_sampled(self, duration: float) -> Margins:
         tr = self.trajectory(duration)
-        t = self.sim.times(tr.t0, tr.breaks[-1])
+        t = self.closed_loop.times(tr.t0, tr.breaks[-1])
         z, zd, zdd = tr.evaluate(t)
         try:
-            q, qd, tau = path_inverse_dynamics(self.sim, z, zd, zdd)
+            q, qd, tau = self.closed_loop.inverse_dynamics(z, zd, zdd)
         except UnreachableError as exc:
             nan = np.full((3, 6), np.nan)
-            return Margins(
-                np.full((3, 6), -np.inf), nan, nan, self.limits, kernels.WORKSPACE, str(exc)
-            )
+            return Margins(np.full((3, 6), -np.inf), nan, nan, self.limits, WORKSPACE, str(exc))
         return margins_of(t, q, qd, tau, self.limits)

@@ -1,0 +1,28 @@
+"""The closed loop (eq. 5-12 driving the plant): the public names the planner, the study and
+users rely on. Everything else in ``dualarm.sim`` (the compiled kernels, their packed layout) is
+internal to this layer (docs/architecture.md)."""
+
+from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
+from dualarm.sim.simulate import (
+    BatchMargins,
+    ClosedLoop,
+    Rollout,
+    simulate,
+    simulate_batch,
+    warm_up,
+)
+
+__all__ = [
+    "DIVERGED",
+    "OK",
+    "SINGULAR",
+    "STATUS_TEXT",
+    "VIOLATION",
+    "WORKSPACE",
+    "BatchMargins",
+    "ClosedLoop",
+    "Rollout",
+    "simulate",
+    "simulate_batch",
+    "warm_up",
+]

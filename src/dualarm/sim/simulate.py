@@ -21,6 +21,8 @@ from dualarm.sim import kernels
 from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
+LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
+"""Names of the rows of ``DualArmSystem.limits``, as a :class:`Rollout` carries them."""
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
 
 
@@ -107,12 +109,6 @@ class Rollout:
             "max_abs_moment": np.abs(c[:, :, 2]).max(axis=0).tolist(),
         }
 
-    def plot(self, out_dir: str, prefix: str = "") -> list[str]:
-        """Write the standard figures into ``out_dir``; returns the file names."""
-        from dualarm.report.figures import rollout_figures
-
-        return rollout_figures(self, out_dir, prefix=prefix)
-
 
 @dataclass(frozen=True)
 class BatchMargins:
@@ -133,7 +129,11 @@ class BatchMargins:
 
 
 class ClosedLoop:
-    """The compiled closed loop of one scenario, with its packed parameters cached."""
+    """The compiled closed loop of one scenario, with its packed parameters.
+
+    Build it once per scenario and pass it down (docs/architecture.md): the planner, the bound
+    and the study share one instance instead of looking it up.
+    """
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
@@ -147,21 +147,20 @@ class ClosedLoop:
         c = scenario.controller
         self.gains = np.concatenate([as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force)])
         m = self.model
-        self.lim = np.stack([m.joint_min, m.joint_max, m.velocity_max, m.torque_max])
+        self.lim = m.limits
         self.dt = scenario.simulation.dt
         self.every = control_steps(p, self.dt)
         self.q_ref = m.start_configuration
         self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
         self.zd_start = as_array(scenario.task.start_velocity)
-        self._noise = np.zeros((1, 12))
 
-    def _noise_for(self, n_samples: int) -> np.ndarray:
+    def noise(self, n_samples: int) -> np.ndarray:
+        """(max(n_samples, 1), 12) the plant's measurement noise, or one row of zeros without
+        noise; row k is the same for every length (common random numbers)."""
         p = self.scenario.plant
         if not p.has_noise:
-            return self._noise
-        if self._noise.shape[0] < n_samples:
-            self._noise = noise_sequence(p, max(n_samples, 2 * self._noise.shape[0]))
-        return self._noise
+            return np.zeros((1, 12))
+        return noise_sequence(p, n_samples)
 
     def n_samples(self, t0: float, t_end: float) -> int:
         return len(sample_times(t0, t_end, self.dt))
@@ -198,7 +197,7 @@ class ClosedLoop:
             coefs[b, :n, :, : tr.coefs.shape[-1]] = tr.coefs
         n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
         noisy = self.scenario.plant.has_noise
-        noise = self._noise_for(n_max) if noisy else self._noise
+        noise = self.noise(n_max)
         opts = np.zeros((nb, 8))
         opts[:, 0] = self.dt
         opts[:, 1] = self.every
@@ -273,6 +272,52 @@ class ClosedLoop:
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
         return bm, (rec if record else None)
 
+    def inverse_dynamics(
+        self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, q̇, τ) (N, 6) of the controller model's minimum-norm inverse dynamics (eq. 4, 8)
+        along (z, ż, z̈) (N, 3): the open loop, compiled. Joint angles are unwrapped by
+        continuity from the start configuration.
+
+        Raises UnreachableError where the path leaves an arm's workspace or is singular.
+        """
+        return _inverse_dynamics(self, z, zd, zdd)
+
+    def status_text(self, code: int) -> str:
+        """The reason a rollout with status ``code`` stopped ("" when it completed)."""
+        return "" if code == kernels.OK else kernels.STATUS_TEXT[int(code)]
+
+
+def _inverse_dynamics(
+    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """See :meth:`ClosedLoop.inverse_dynamics`."""
+    n = len(z)
+    q = np.empty((n, 6))
+    qd = np.empty((n, 6))
+    tau = np.empty((n, 6))
+    status = np.zeros(2, dtype=np.int64)
+    z = np.ascontiguousarray(z, dtype=float)
+    kernels.inverse_dynamics_path(
+        loop.geo,
+        loop.dyn_c,
+        z,
+        np.ascontiguousarray(zd, float),
+        np.ascontiguousarray(zdd, float),
+        loop.q_ref,
+        SINGULAR_TOL,
+        q,
+        qd,
+        tau,
+        status,
+    )
+    if status[0] != 0:
+        loop.model.raw_joint_angles(z[status[1]])  # raises the precise UnreachableError
+        raise SimulationError(
+            f"inverse dynamics failed at sample {status[1]}: {kernels.STATUS_TEXT[int(status[0])]}"
+        )
+    return q, qd, tau
+
 
 def pack_geometry(system: DualArmSystem) -> np.ndarray:
     """(2, 11) kernel geometry of both arms (layout in :mod:`dualarm.sim.kernels`)."""
@@ -317,39 +362,12 @@ def warm_up(scenario: Scenario) -> float:
     from dualarm.trajectory.polynomial import task_trajectory
 
     t0 = time.perf_counter()
-    loop = closed_loop(scenario)
+    loop = ClosedLoop(scenario)
     tr = task_trajectory(scenario, "quintic", 10 * loop.dt)
     loop.run([tr], record=True)
     loop.run([tr, tr], record=False)
-    z, zd, zdd = tr.evaluate(loop.times(tr.t0, tr.breaks[-1]))
-    n = len(z)
-    out = [np.empty((n, 6)) for _ in range(3)]
-    kernels.inverse_dynamics_path(
-        loop.geo,
-        loop.dyn_c,
-        z,
-        zd,
-        zdd,
-        loop.q_ref,
-        SINGULAR_TOL,
-        *out,
-        np.zeros(2, dtype=np.int64),
-    )
+    loop.inverse_dynamics(*tr.evaluate(loop.times(tr.t0, tr.breaks[-1])))
     return time.perf_counter() - t0
-
-
-_LOOPS: dict[int, ClosedLoop] = {}
-
-
-def closed_loop(scenario: Scenario) -> ClosedLoop:
-    """The (cached) compiled closed loop of ``scenario``."""
-    key = id(scenario)
-    loop = _LOOPS.get(key)
-    if loop is None or loop.scenario is not scenario:
-        loop = ClosedLoop(scenario)
-        _LOOPS.clear()
-        _LOOPS[key] = loop
-    return loop
 
 
 def simulate_batch(
@@ -358,19 +376,18 @@ def simulate_batch(
     *,
     t_end: Sequence[float] | float | None = None,
     stop_on_violation: bool = False,
+    closed_loop: ClosedLoop | None = None,
 ) -> list[Rollout]:
-    """Simulate a batch of references in parallel; one :class:`Rollout` each."""
-    loop = closed_loop(scenario)
+    """Simulate a batch of references in parallel; one :class:`Rollout` each.
+
+    ``closed_loop``: the scenario's :class:`ClosedLoop` when the caller already built it.
+    """
+    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
     bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
     assert rec is not None
     out = []
     m = loop.model
-    limits = {
-        "joint_min": m.joint_min,
-        "joint_max": m.joint_max,
-        "velocity_max": m.velocity_max,
-        "torque_max": m.torque_max,
-    }
+    limits = dict(zip(LIMIT_KEYS, m.limits, strict=True))
     ends = end_times(trajectories, t_end)
     for b, tr in enumerate(trajectories):
         n = int(bm.samples[b])
@@ -408,6 +425,7 @@ def simulate(
     *,
     t_end: float | None = None,
     stop_on_violation: bool = False,
+    closed_loop: ClosedLoop | None = None,
 ) -> Rollout:
     """Simulate the closed loop of ``scenario`` tracking ``trajectory`` (eq. 5-12 + plant).
 
@@ -416,7 +434,12 @@ def simulate(
     t_end : end time [s]; default the trajectory's end (the reference then rests at the goal,
         so a later end shows the settling)
     stop_on_violation : stop at the first sample that breaks a limit of eq. 19
+    closed_loop : the scenario's :class:`ClosedLoop` when the caller already built it
     """
-    return simulate_batch(scenario, [trajectory], t_end=t_end, stop_on_violation=stop_on_violation)[
-        0
-    ]
+    return simulate_batch(
+        scenario,
+        [trajectory],
+        t_end=t_end,
+        stop_on_violation=stop_on_violation,
+        closed_loop=closed_loop,
+    )[0]

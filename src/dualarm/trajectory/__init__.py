@@ -1,8 +1,9 @@
 """Object reference trajectories (eq. 14-17)."""
 
 from dualarm.trajectory.polynomial import (
-    KINDS,
+    POLYNOMIAL_KINDS,
     Trajectory,
+    check_polynomial_kind,
     from_samples,
     polynomial_coefficients,
     polynomial_trajectory,
@@ -10,8 +11,9 @@ from dualarm.trajectory.polynomial import (
 )
 
 __all__ = [
-    "KINDS",
+    "POLYNOMIAL_KINDS",
     "Trajectory",
+    "check_polynomial_kind",
     "from_samples",
     "polynomial_coefficients",
     "polynomial_trajectory",

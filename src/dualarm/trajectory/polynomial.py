@@ -16,7 +16,17 @@ import numpy as np
 from dualarm.errors import SimulationError
 from dualarm.scenario import Scenario
 
-KINDS = ("cubic", "quintic")
+POLYNOMIAL_KINDS = ("cubic", "quintic")
+"""The paper's reference polynomials: eq. 14-15 (cubic) and eq. 16-17 (quintic)."""
+
+
+def check_polynomial_kind(kind: str) -> str:
+    """``kind`` when it names a reference polynomial; SimulationError (bad input) otherwise."""
+    if kind not in POLYNOMIAL_KINDS:
+        raise SimulationError(
+            f"trajectory kind must be one of {', '.join(POLYNOMIAL_KINDS)}, got {kind!r}"
+        )
+    return kind
 
 
 def polynomial_coefficients(
@@ -33,8 +43,7 @@ def polynomial_coefficients(
 
     Accelerations are used by the quintic only (a cubic cannot meet them).
     """
-    if kind not in KINDS:
-        raise SimulationError(f"trajectory kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    check_polynomial_kind(kind)
     T = float(duration)
     if not np.isfinite(T) or T <= 0:
         raise SimulationError(f"duration must be a finite number > 0 s, got {duration}")

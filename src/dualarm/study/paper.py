@@ -2,7 +2,7 @@
 the paper's settings and bisection, both with the controller in the loop, and the exact
 open-loop optimum; plus the closed-loop torque reached when the open-loop optimum is executed.
 
-Computation only: the command line renders the table and ``report/`` writes the files.
+Computation only: :mod:`dualarm.study.outputs` renders the table and writes the files.
 Units: s, N m.
 """
 
@@ -14,12 +14,14 @@ from typing import Any
 
 import numpy as np
 
+from dualarm.plan.bound import closed_loop_check, time_optimal_bound
 from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.ga import GenerationStats
 from dualarm.plan.optimize import optimize
 from dualarm.plan.result import PlanResult
+from dualarm.report.figures import TorqueSeries
 from dualarm.scenario import Scenario
-from dualarm.sim.simulate import Rollout, simulate
+from dualarm.sim import ClosedLoop, Rollout, simulate
 
 PAPER_TF = {"cubic": 4.05724, "quintic": 2.5771}
 """T_f printed in the paper [s] (its robot parameters are unpublished, so ours differ)."""
@@ -36,6 +38,8 @@ class StudyCase:
     exact: PlanResult
     ga_rollout: Rollout = field(repr=False)
     open_plan_closed_rollout: Rollout = field(repr=False)
+    open_plan_torque: TorqueSeries = field(repr=False)
+    """Inverse-dynamics torques of the exact open-loop optimum on the simulation grid."""
     extras: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -69,38 +73,42 @@ class StudyCase:
         }
 
 
+def bound_summary(sc: Scenario, closed_loop: ClosedLoop) -> dict[str, Any]:
+    """The toppra bound of the scenario's path (the same for both kinds) with its closed-loop
+    check, as the summary JSON carries it."""
+    b = time_optimal_bound(sc, closed_loop=closed_loop)
+    return {**b.to_dict(), "closed_loop": closed_loop_check(sc, b, closed_loop=closed_loop)}
+
+
 def run_case(
-    sc: Scenario, kind: str, seed: int, callback: Callable[[GenerationStats], None] | None = None
+    sc: Scenario,
+    kind: str,
+    seed: int,
+    callback: Callable[[GenerationStats], None] | None = None,
+    *,
+    closed_loop: ClosedLoop | None = None,
+    bound: dict[str, Any] | None = None,
 ) -> StudyCase:
-    """The three optima of one scenario and kind, and the open loop's plan executed closed."""
-    ga = optimize(sc, kind, "ga", "closed", seed, callback=callback)
-    bis = optimize(sc, kind, "bisect", "closed")
-    ex = optimize(sc, kind, "exact", "open")
+    """The three optima of one scenario and kind, and the open loop's plan executed closed.
+
+    ``closed_loop`` and ``bound`` (:func:`bound_summary`) are built once per scenario by the
+    caller and shared by its kinds; they are built here when not given.
+    """
+    cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
+    ga = optimize(sc, kind, "ga", "closed", seed, callback=callback, closed_loop=cl)
+    bis = optimize(sc, kind, "bisect", "closed", closed_loop=cl)
+    ex = optimize(sc, kind, "exact", "open", closed_loop=cl)
+    tr = ex.reference
+    t = cl.times(tr.t0, tr.breaks[-1])
+    _, _, tau = cl.inverse_dynamics(*tr.evaluate(t))
     return StudyCase(
         sc,
         kind,
         ga,
         bis,
         ex,
-        simulate(sc, ga.reference),
-        simulate(sc, ex.reference),
-        extras={"bound": time_optimal_bound_cached(sc)},
+        simulate(sc, ga.reference, closed_loop=cl),
+        simulate(sc, ex.reference, closed_loop=cl),
+        open_plan_torque=TorqueSeries(t, tau),
+        extras={"bound": bound if bound is not None else bound_summary(sc, cl)},
     )
-
-
-_BOUNDS: dict[int, tuple[Scenario, dict[str, Any]]] = {}
-
-
-def time_optimal_bound_cached(sc: Scenario) -> dict[str, Any]:
-    """The toppra bound of the scenario's path (same for both kinds), with its closed-loop check,
-    computed once per scenario object."""
-    from dualarm.plan.bound import closed_loop_check, time_optimal_bound
-
-    hit = _BOUNDS.get(id(sc))
-    if hit is None or hit[0] is not sc:
-        b = time_optimal_bound(sc)
-        hit = (sc, {**b.to_dict(), "closed_loop": closed_loop_check(sc, b)})
-        if len(_BOUNDS) > 8:
-            _BOUNDS.clear()
-        _BOUNDS[id(sc)] = hit
-    return hit[1]

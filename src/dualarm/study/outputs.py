@@ -1,5 +1,6 @@
 """Outputs of the paper's study (``dualarm reproduce``): the table, summary JSON, polynomials,
-figures. Every file is written atomically."""
+figures, from the computed :class:`~dualarm.study.paper.StudyCase` list (the drawing itself is
+``report/``'s). Every file is written atomically."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from typing import Any
 from rich.table import Table
 
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
-from dualarm.study import PAPER_TF, StudyCase
+from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
+from dualarm.study.paper import PAPER_TF, StudyCase
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
@@ -62,8 +64,6 @@ def markdown_table(cases: list[StudyCase]) -> str:
 
 def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any]) -> list[Path]:
     """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir."""
-    from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
-
     out = ensure_dir(out_dir)
     written: list[Path] = []
     poly = []
@@ -84,7 +84,7 @@ def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any
         p = out / f"{tag}_open_vs_closed.png"
         comparison_figure(
             {
-                f"open loop: inverse dynamics at T_f = {c.exact.duration:.4f} s": _id_series(c),
+                f"open loop: inverse dynamics at T_f = {c.exact.duration:.4f} s": c.open_plan_torque,
                 "closed loop executing it": c.open_plan_closed_rollout,
             },
             p,
@@ -97,16 +97,3 @@ def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any
         write_json_atomic(out / "summary.json", {**meta, "cases": [c.summary() for c in cases]})
     )
     return written
-
-
-def _id_series(c: StudyCase) -> Any:
-    """Inverse-dynamics torques of the exact open-loop optimum on the simulation grid."""
-    from dualarm.plan.problem import path_inverse_dynamics
-    from dualarm.report.figures import TorqueSeries
-    from dualarm.sim.simulate import closed_loop
-
-    loop = closed_loop(c.scenario)
-    tr = c.exact.reference
-    t = loop.times(tr.t0, tr.breaks[-1])
-    _, _, tau = path_inverse_dynamics(loop, *tr.evaluate(t))
-    return TorqueSeries(t, tau)

@@ -1,0 +1,67 @@
+"""``dualarm animate``: a GIF (and a still) of both arms carrying the object."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from dualarm.cli.common import (
+    DebugOpt,
+    KindOpt,
+    ScenarioOpt,
+    app,
+    check_kind,
+    guarded,
+)
+from dualarm.errors import DualArmError
+
+
+@app.command()
+@guarded
+def animate(
+    trajectory: KindOpt = "quintic",
+    duration: Annotated[
+        float | None, typer.Option("--duration", "-T", help="Motion time T_f [s].")
+    ] = None,
+    optimal: Annotated[
+        bool, typer.Option("--optimal", help="Use the closed-loop optimum (bisection) as T_f.")
+    ] = False,
+    out: Annotated[Path, typer.Option("--out", "-o", help="GIF file to write.")] = Path(
+        "motion.gif"
+    ),
+    fps: Annotated[float, typer.Option("--fps", help="Frames per second of the GIF.")] = 25.0,
+    snapshot: Annotated[
+        Path | None, typer.Option("--snapshot", help="Also write a still PNG of several poses.")
+    ] = None,
+    scenario: ScenarioOpt = "paper",
+    debug: DebugOpt = False,
+) -> None:
+    """Animate both arms carrying the box along the closed-loop motion (reference as a ghost)."""
+    from dualarm.model import DualArmSystem
+    from dualarm.plan.optimize import optimize as run_opt
+    from dualarm.report.animation import animate as make_gif
+    from dualarm.report.animation import snapshot_figure
+    from dualarm.scenario import load_scenario
+    from dualarm.sim.simulate import simulate as run_sim
+    from dualarm.trajectory import task_trajectory
+
+    check_kind(trajectory)
+    if (duration is None) == (not optimal):
+        raise DualArmError("give exactly one of --duration T or --optimal")
+    if not (fps > 0 and fps <= 100):
+        raise DualArmError(f"--fps must be in (0, 100], got {fps}")
+    if out.suffix.lower() != ".gif":
+        raise DualArmError(f"--out must name a .gif file, got {out}")
+    sc = load_scenario(scenario)
+    if optimal:
+        duration = run_opt(sc, trajectory, "bisect").duration
+    assert duration is not None
+    ro = run_sim(sc, task_trajectory(sc, trajectory, duration))
+    system = DualArmSystem(sc)
+    make_gif(system, ro, out, fps=fps)
+    typer.echo(f"wrote {out} ({sc.name} {trajectory}, T_f = {duration:.6g} s)")
+    if snapshot:
+        snapshot_figure(system, ro, snapshot)
+        typer.echo(f"wrote {snapshot}")

@@ -1,0 +1,57 @@
+"""``dualarm bound``: the time-optimal bound along the straight path (toppra)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from dualarm.cli.common import (
+    DebugOpt,
+    ScenarioOpt,
+    app,
+    guarded,
+)
+from dualarm.errors import DualArmError
+
+
+@app.command()
+@guarded
+def bound(
+    scenario: ScenarioOpt = "paper",
+    grid: Annotated[int, typer.Option("--grid", help="toppra grid points along the path.")] = 1000,
+    json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
+    closed: Annotated[
+        bool, typer.Option("--closed/--no-closed", help="Also track it with the controller.")
+    ] = True,
+    debug: DebugOpt = False,
+) -> None:
+    """Time-optimal bound along the same straight path (toppra: joint torque and velocity
+    limits, inverse dynamics): no time law on this path can be faster."""
+    from dualarm.plan.bound import closed_loop_check, time_optimal_bound
+    from dualarm.report.export import write_json_atomic
+    from dualarm.scenario import load_scenario
+
+    if grid < 10:
+        raise DualArmError(f"--grid must be at least 10, got {grid}")
+    sc = load_scenario(scenario)
+    b = time_optimal_bound(sc, grid_points=grid)
+    typer.echo(
+        f"{sc.name}: time-optimal bound T = {b.duration:.6f} s  ({b.grid_points} grid "
+        f"points, {b.wall_time:.2f} s)"
+    )
+    typer.echo(
+        f"  open loop, fine re-check: max |τ|/τmax = {b.max_torque_ratio:.6f}, "
+        f"max |q̇|/q̇max = {b.max_velocity_ratio:.4f}"
+    )
+    d = b.to_dict()
+    if closed:
+        chk = closed_loop_check(sc, b)
+        typer.echo(
+            f"  closed loop tracking it: max |τ|/τmax = {chk['max_torque_ratio']:.4f} "
+            f"({chk['max_excess_percent']:+.2f} % over the limit)"
+        )
+        d["closed_loop"] = chk
+    if json_path:
+        write_json_atomic(json_path, {"scenario": sc.name, **d})

@@ -1,0 +1,89 @@
+"""What every command shares: the app, the common options, errors to exit codes.
+
+Thin by design: parse, load the scenario, call the library, write outputs, map errors to exit
+codes (0 success, 1 no feasible answer, 2 bad input, 130 interrupted). Errors are one line on
+stderr; ``--debug`` shows the traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from collections.abc import Callable
+from typing import Annotated, Any
+
+import typer
+
+from dualarm.errors import DualArmError
+
+app = typer.Typer(
+    name="dualarm",
+    help="Minimum-time trajectories for a cooperating dual-arm robot, checked on the closed loop "
+    "of its own controller. Start with: dualarm reproduce",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+scenario_app = typer.Typer(help="Show or check scenario files.", no_args_is_help=True)
+app.add_typer(scenario_app, name="scenario")
+
+ScenarioOpt = Annotated[
+    str,
+    typer.Option(
+        "--scenario", "-s", help="Built-in scenario name (paper, realistic) or a TOML path."
+    ),
+]
+DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")]
+KindOpt = Annotated[
+    str, typer.Option("--trajectory", "-t", help="Reference polynomial: cubic or quintic.")
+]
+
+
+def _fail(message: str, code: int) -> None:
+    one_line = " ".join(message.split())
+    typer.echo(f"dualarm: error: {one_line}", err=True)
+    raise typer.Exit(code)
+
+
+def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Run a command turning errors into one line on stderr and the documented exit code."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        debug = bool(kwargs.get("debug", False))
+        try:
+            return fn(*args, **kwargs)
+        except typer.Exit:
+            raise
+        except BrokenPipeError:
+            # the reader of stdout went away (`| head`): the work is done, say nothing more
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+            raise typer.Exit(0) from None
+        except KeyboardInterrupt:
+            typer.echo("dualarm: interrupted", err=True)
+            raise typer.Exit(130) from None
+        except DualArmError as exc:
+            if debug:
+                raise
+            _fail(str(exc), exc.exit_code)
+        except Exception as exc:
+            if debug:
+                raise
+            _fail(
+                f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the "
+                "traceback)",
+                3,
+            )
+
+    return wrapper
+
+
+def check_kind(kind: str) -> None:
+    """Bad input (exit 2), naming the option, unless ``kind`` names a trajectory kind."""
+    from dualarm.trajectory import POLYNOMIAL_KINDS
+
+    if kind not in POLYNOMIAL_KINDS:
+        raise DualArmError(
+            f"--trajectory must be one of {', '.join(POLYNOMIAL_KINDS)}, got {kind!r}"
+        )

@@ -1,0 +1,47 @@
+"""``dualarm scenario show|check``: print or validate a scenario."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from dualarm.cli.common import (
+    DebugOpt,
+    guarded,
+    scenario_app,
+)
+
+
+@scenario_app.command("show")
+@guarded
+def scenario_show(
+    name: Annotated[str, typer.Argument(help="Scenario name or TOML path.")] = "paper",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", "-s", help="Same as the argument.")
+    ] = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Print the resolved scenario (every key, defaults filled in) as TOML."""
+    from dualarm.scenario import dumps_scenario, load_scenario
+
+    typer.echo(dumps_scenario(load_scenario(scenario or name)), nl=False)
+
+
+@scenario_app.command("check")
+@guarded
+def scenario_check(
+    path: Annotated[str, typer.Argument(help="Scenario name or TOML path to validate.")] = "paper",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", "-s", help="Same as the argument.")
+    ] = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Validate a scenario: schema, values, and that the straight path from start to goal is
+    reachable, away from singularities (exit 2 otherwise) and inside the joint limits (exit 1)."""
+    from dualarm.plan.problem import check_path
+    from dualarm.scenario import load_scenario
+
+    sc = load_scenario(scenario or path)
+    check_path(sc)
+    typer.echo(f"{sc.source}: ok ({sc.name})")

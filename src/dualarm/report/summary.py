@@ -1,0 +1,46 @@
+"""Summaries of a run as plain data, for JSON files: built from results, nothing simulated."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from dualarm.version import __version__
+
+if TYPE_CHECKING:
+    from dualarm.sim import Rollout
+
+
+def rollout_summary(
+    rollout: Rollout,
+    scenario: str,
+    trajectory: str,
+    duration: float,
+    *,
+    feasible: bool,
+    margins: Mapping[str, float],
+    binding: Mapping[str, Any] | None,
+) -> dict[str, Any]:
+    """The JSON of ``dualarm simulate --json``: verdict, margins (eq. 19), binding constraint,
+    polynomial coefficients, largest tracking error [m, m, rad] and torque [N m], grasp forces.
+    """
+    ro = rollout
+    return {
+        "scenario": scenario,
+        "trajectory": trajectory,
+        "duration": duration,
+        "t_end": float(ro.t[-1]),
+        "feasible": feasible,
+        "status": ro.status,
+        "coefficients": dict(
+            zip(("x", "y", "theta"), ro.trajectory.coefficients.tolist(), strict=True)
+        ),
+        "binding": dict(binding) if binding else None,
+        "margins": dict(margins),
+        "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist(),
+        "max_abs_torque": np.abs(ro.tau).max(axis=0).tolist(),
+        "grasp": ro.grasp_summary(),
+        "version": __version__,
+    }
