@@ -1,4 +1,4 @@
-"""The public Python API of DESIGN.md §7, exactly as documented, on the default scenario and
+"""The public Python API of the README, exactly as documented, on the default scenario and
 on a different robot."""
 
 import dataclasses

@@ -1,4 +1,4 @@
-"""Scenario files (DESIGN.md §4): the built-in values, the TOML round trip and every kind of bad
+"""Scenario files (the schema of `dualarm scenario show`): the built-in values, the TOML round trip and every kind of bad
 file, each of which must raise ScenarioError naming the file and the key."""
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def test_paper_has_the_design_values():
     assert sc.object.inertia == pytest.approx(2.5 * (0.3**2 + 0.2**2) / 12, abs=1e-9)
     assert sc.task.start == (0.54, 1.4, 0.0)
     assert sc.task.goal[:2] == (1.3, 1.85)
-    assert sc.task.goal[2] == math.pi / 6  # θ_f = π/6 exactly as a double (DESIGN.md §3)
+    assert sc.task.goal[2] == math.pi / 6  # θ_f = π/6 exactly as a double (the paper prints π/6)
     assert sc.task.start_velocity == sc.task.goal_acceleration == (0.0, 0.0, 0.0)
     assert sc.controller.gamma == (10.0,) * 3 and sc.controller.Ks == (200.0,) * 6
     assert sc.plant.is_ideal and sc.plant.initial_error == (0.0, 0.0, 0.0)

@@ -1,6 +1,6 @@
 """Scenarios: the robot, object, task, controller, plant and optimizer settings of one study.
 
-A scenario is a TOML file (schema in DESIGN.md §4) loaded into frozen dataclasses. Built-in
+A scenario is a TOML file (every key: ``dualarm scenario show paper``) loaded into frozen dataclasses. Built-in
 scenarios (``paper``, ``realistic``) ship as package data and are addressed by name; any other
 argument is a path. Every mistake is a :class:`~dualarm.errors.ScenarioError` naming the file,
 the key and the reason.
@@ -154,7 +154,7 @@ class Scenario:
         return parse_scenario(data, self.source)
 
     def to_dict(self) -> dict[str, Any]:
-        """The scenario as plain TOML-like data (the schema of DESIGN.md §4)."""
+        """The scenario as plain TOML-like data (every key of the schema)."""
         d = dataclasses.asdict(self)
         d.pop("source")
         d["arms"] = [dict(a) for a in d["arms"]]

@@ -68,7 +68,7 @@ class Margins:
 
     @property
     def by_kind(self) -> dict[str, float]:
-        """Smallest margin of each kind (DESIGN.md §6 ``margins``)."""
+        """Smallest margin of each kind (the ``margins`` of the optimize JSON, README "Commands")."""
         return {k: float(self.margin[i].min()) for i, k in enumerate(CONSTRAINTS)}
 
     @property
@@ -94,7 +94,7 @@ class Margins:
         if i == 0:  # the nearer bound
             lo, hi = self.limits[0, j], self.limits[1, j]
             limit = float(lo if value - lo < hi - value else hi)
-        else:  # symmetric limits: the magnitude, as in DESIGN.md §6
+        else:  # symmetric limits: the magnitude, as in the optimize JSON
             limit = float(self.limits[i + 1, j])
         return Binding(
             CONSTRAINTS[i],

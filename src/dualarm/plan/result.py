@@ -1,4 +1,4 @@
-"""The result of a planning run (DESIGN.md §6 is its JSON form)."""
+"""The result of a planning run (``to_dict`` is the JSON of ``dualarm optimize --json``)."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ class PlanResult:
         return {"x": c[0].tolist(), "y": c[1].tolist(), "theta": c[2].tolist()}
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document of DESIGN.md §6 (plus ``notes`` and the GA ``history``)."""
+        """The JSON document of ``dualarm optimize --json`` (plus ``notes`` and the GA ``history``)."""
         d: dict[str, Any] = {
             "scenario": self.scenario,
             "trajectory": self.trajectory,

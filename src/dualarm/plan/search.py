@@ -2,7 +2,7 @@
 
 - :func:`bisect`: bisection on T_f (closed or open loop), with a check that feasibility is
   monotone around the answer.
-- :func:`exact`: the open-loop optimum in closed form along the fixed path (DESIGN.md §9).
+- :func:`exact`: the open-loop optimum in closed form along the fixed path (docs/architecture.md, "The exact optimum").
 Units: s.
 """
 
