@@ -1,9 +1,9 @@
-"""The compiled closed loop (sim/kernels.py through simulate, simulate_batch and ClosedLoop.run) on
+"""The compiled closed loop (sim/kernels/ through simulate, simulate_batch and ClosedLoop.run) on
 its own: exact tracking on the ideal plant, convergence and the Lyapunov function from an initial
 error, the sample grid, batching, seeded noise, saturation, the early stop and the margins,
 leaving the workspace, the contact wrench, the internal squeeze and digital control.
 
-The twin comparison with the scipy reference is in test_reference.py."""
+The comparison with the scipy twin is in test_scipy_twin.py."""
 
 from __future__ import annotations
 
@@ -295,7 +295,7 @@ def test_digital_control_holds_the_torque(paper):
 def test_kernel_reference_matches_trajectory_evaluate():
     # the kernel's piecewise-polynomial evaluation (bisection over the breaks) against the
     # numpy one, on a 199-piece spline, inside, on the breaks and outside the motion
-    from dualarm.sim import kernels
+    from dualarm.sim.kernels.zref import ref_eval
     from dualarm.trajectory import from_samples
 
     t = np.linspace(0.0, 2.0, 200)
@@ -305,22 +305,20 @@ def test_kernel_reference_matches_trajectory_evaluate():
     times = np.concatenate([rng.uniform(-0.5, 2.5, 300), t])
     out = np.empty((3, 3))
     for ti in times:
-        kernels._ref_eval(tr.breaks, tr.coefs, ti, out[0], out[1], out[2])
+        ref_eval(tr.breaks, tr.coefs, ti, out[0], out[1], out[2])
         want = np.stack(tr.evaluate(ti))
         np.testing.assert_allclose(out, want, rtol=0, atol=1e-12)  # same Horner arithmetic
 
 
 def test_compiled_inverse_dynamics_matches_the_model():
-    # the kernel's open-loop inverse dynamics (plan.problem.path_inverse_dynamics) against the
+    # the kernel's open-loop inverse dynamics (ClosedLoop.inverse_dynamics) against the
     # numpy model along a path with velocities and accelerations: rounding only (1e-10 N m)
-    from dualarm.plan.problem import path_inverse_dynamics
-    from dualarm.sim.simulate import closed_loop
     from dualarm.trajectory import task_trajectory
 
     sc = dualarm.load_scenario("paper")
     tr = task_trajectory(sc, "cubic", 1.3)
     z, zd, zdd = tr.evaluate(np.linspace(0.0, 1.3, 301))
-    q, qd, tau = path_inverse_dynamics(closed_loop(sc), z, zd, zdd)
+    q, qd, tau = ClosedLoop(sc).inverse_dynamics(z, zd, zdd)
     model = dualarm.DualArmSystem(sc)
     np.testing.assert_allclose(q, model.joint_angles(z), rtol=0, atol=1e-12)
     A, _ = model.velocity_maps(z, zd)

@@ -18,6 +18,12 @@ from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
+from dualarm.sim.kernels.layout import (
+    pack_dynamics,
+    pack_gains,
+    pack_geometry,
+    pack_options,
+)
 from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -145,7 +151,7 @@ class ClosedLoop:
         p = scenario.plant
         self.fric = friction(p)
         c = scenario.controller
-        self.gains = np.concatenate([as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force)])
+        self.gains = pack_gains(as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force))
         m = self.model
         self.lim = m.limits
         self.dt = scenario.simulation.dt
@@ -198,15 +204,18 @@ class ClosedLoop:
         n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
         noisy = self.scenario.plant.has_noise
         noise = self.noise(n_max)
-        opts = np.zeros((nb, 8))
-        opts[:, 0] = self.dt
-        opts[:, 1] = self.every
-        opts[:, 2] = float(self.scenario.plant.torque_saturation)
-        opts[:, 3] = float(stop_on_violation)
-        opts[:, 4] = float(noisy)
-        opts[:, 5] = float(record)
-        opts[:, 6] = SINGULAR_TOL
-        opts[:, 7] = ends
+        opts = pack_options(
+            nb,
+            dt=self.dt,
+            every=self.every,
+            saturate=self.scenario.plant.torque_saturation,
+            stop_first=stop_on_violation,
+            noisy=noisy,
+            record=record,
+            singular_tol=SINGULAR_TOL,
+            t_end=ends,
+            substeps=1,
+        )
         rb, rn = (nb, n_max) if record else (1, 1)
         rec = {
             "z": np.full((rb, rn, 3), np.nan),
@@ -317,39 +326,6 @@ def _inverse_dynamics(
             f"inverse dynamics failed at sample {status[1]}: {kernels.STATUS_TEXT[int(status[0])]}"
         )
     return q, qd, tau
-
-
-def pack_geometry(system: DualArmSystem) -> np.ndarray:
-    """(2, 11) kernel geometry of both arms (layout in :mod:`dualarm.sim.kernels`)."""
-    geo = np.zeros((2, 11))
-    q0 = system.start_configuration
-    th0 = system.scenario.task.start[2]
-    for i, arm in enumerate(system.arms):
-        if arm.n != 3:
-            raise SimulationError("the compiled simulator needs 3-link arms")
-        geo[i, 0:2] = arm.base
-        geo[i, 2:5] = arm.lengths
-        geo[i, 5:7] = system.grasp.points[i]
-        geo[i, 7] = np.cos(system.grasp.angles[i])
-        geo[i, 8] = np.sin(system.grasp.angles[i])
-        geo[i, 9] = system.elbows[i]
-        phi3 = float(np.sum(q0[3 * i : 3 * i + 3]))
-        geo[i, 10] = 2 * np.pi * np.round((phi3 - system.grasp.angles[i] - th0) / (2 * np.pi))
-    return geo
-
-
-def pack_dynamics(system: DualArmSystem) -> np.ndarray:
-    """(39,) kernel dynamic parameters of a model (layout in :mod:`dualarm.sim.kernels`)."""
-    dyn = np.zeros(39)
-    for i, arm in enumerate(system.arms):
-        b = 18 * i
-        dyn[b : b + 9] = arm.M.ravel()
-        dyn[b + 9 : b + 12] = arm.inertias
-        dyn[b + 12 : b + 15] = arm.rotors
-        dyn[b + 15 : b + 18] = arm.gravity * arm.mu
-    body = system.body
-    dyn[36:39] = body.mass, body.inertia, body.mass * body.gravity
-    return dyn
 
 
 def warm_up(scenario: Scenario) -> float:

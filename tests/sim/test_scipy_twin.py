@@ -1,4 +1,4 @@
-"""The numpy/scipy twin (sim/reference.py) against the compiled kernel (sim/kernels.py).
+"""The numpy/scipy twin (sim/scipy_twin.py) against the compiled kernel (sim/kernels/).
 
 The twin integrates the same closed loop with scipy's DOP853 at rtol 1e-10, built only from the
 model API (DualArmSystem, HybridController, Grasp). Agreement is checked on the realistic plant
@@ -19,13 +19,15 @@ import pytest
 import dualarm
 from dualarm.model.system import DualArmSystem
 from dualarm.sim import kernels
-from dualarm.sim.reference import (
+from dualarm.sim.kernels.layout import pack_geometry
+from dualarm.sim.kernels.plant import estimate as kernel_estimate
+from dualarm.sim.scipy_twin import (
     WorkspaceExitError,
     estimate_object_state,
     sample_times,
     simulate_reference,
 )
-from dualarm.sim.simulate import ClosedLoop, pack_geometry, simulate
+from dualarm.sim.simulate import ClosedLoop, simulate
 from dualarm.trajectory.polynomial import polynomial_trajectory, task_trajectory
 
 E0 = (0.01, -0.01, 0.02)  # initial pose error [m, m, rad]
@@ -124,7 +126,7 @@ def test_estimate_matches_the_kernel(paper, paper_system):
         q = q0 + rng.normal(0.0, 0.05, 6)
         qd = rng.normal(0.0, 1.0, 6)
         zh, zdh = np.empty(3), np.empty(3)
-        kernels._estimate(q, qd, geo, zh, zdh)
+        kernel_estimate(q, qd, geo, zh, zdh)
         z_ref, zd_ref = estimate_object_state(paper_system, q, qd)
         # 1e-12: the same formulas, written out vs through the model API (round-off)
         np.testing.assert_allclose(z_ref, zh, rtol=0, atol=1e-12)
@@ -154,7 +156,7 @@ def test_reference_estimate_keeps_theta_beyond_pi(paper, paper_system):
 def test_kernel_estimate_keeps_theta_beyond_pi(paper, paper_system):
     z, q = _turned_configuration(paper_system, 3.3)
     zh, zdh = np.empty(3), np.empty(3)
-    kernels._estimate(q, np.zeros(6), pack_geometry(paper_system), zh, zdh)
+    kernel_estimate(q, np.zeros(6), pack_geometry(paper_system), zh, zdh)
     np.testing.assert_allclose(zh, z, rtol=0, atol=1e-12)  # kernel gives θ = 3.3 - 2π
 
 
@@ -270,7 +272,7 @@ def test_reference_raises_where_the_kernel_stops_at_the_workspace(paper):
 
 def test_reference_model_is_the_plant(paper):
     """The twin's plant carries the scenario's mass scales, its controller the nominal model."""
-    from dualarm.sim.reference import ReferenceLoop
+    from dualarm.sim.scipy_twin import ReferenceLoop
 
     sc = _with(paper, "plant", object_mass_scale=1.2, link_mass_scale=0.9)
     loop = ReferenceLoop(sc)

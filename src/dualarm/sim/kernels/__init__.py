@@ -1,0 +1,50 @@
+"""Compiled hot loop: the closed loop (controller eq. 5-12 driving the reduced closed-chain plant)
+integrated by fixed-step RK4, one rollout or a batch in parallel, and the open-loop inverse
+dynamics along a path.
+
+The written-out twin of :mod:`dualarm.model` + :mod:`dualarm.control.hybrid`: the same equations
+with the 3x3 algebra unrolled and no allocation inside the time loop, tested against the numpy
+model integrated by scipy (:mod:`dualarm.sim.scipy_twin`). Modules by concept:
+
+- :mod:`~.layout`: the packed arrays (named offsets, status codes, packing functions);
+- :mod:`~.zref`: the reference z_d(t) (piecewise polynomial lookup);
+- :mod:`~.kinematics`: closed-chain kinematics (eq. 1) and joint angles;
+- :mod:`~.dynamics`: arm H, C, G products and the grasp solve (eq. 2-4, 8);
+- :mod:`~.controller`: eq. 5-12 (and V of eq. 13);
+- :mod:`~.plant`: forward dynamics, contact wrench, state estimate from measured joints;
+- :mod:`~.rollout`: the time loop (RK4, limits of eq. 19, recording), one and batched;
+- :mod:`~.inverse`: open-loop inverse dynamics along a path.
+
+The numba cache is keyed on a hash of all these sources (:mod:`~.cachedir`): an edit of any of
+them recompiles. Units: m, rad, s, kg, N, N m.
+"""
+
+from __future__ import annotations
+
+from dualarm.sim.kernels.cachedir import kernel_cache
+
+with kernel_cache():
+    from dualarm.sim.kernels.inverse import inverse_dynamics_path
+    from dualarm.sim.kernels.layout import (
+        DIVERGED,
+        DIVERGENCE_SPEED,
+        OK,
+        SINGULAR,
+        STATUS_TEXT,
+        VIOLATION,
+        WORKSPACE,
+    )
+    from dualarm.sim.kernels.rollout import rollout_batch, rollout_one
+
+__all__ = [
+    "DIVERGED",
+    "DIVERGENCE_SPEED",
+    "OK",
+    "SINGULAR",
+    "STATUS_TEXT",
+    "VIOLATION",
+    "WORKSPACE",
+    "inverse_dynamics_path",
+    "rollout_batch",
+    "rollout_one",
+]

@@ -1,0 +1,171 @@
+"""The simulated robot: reduced closed-chain forward dynamics (eq. 2-3 reduced to z), the contact
+wrench, and the controller's estimate of the object state from measured joints.
+
+Twins: :meth:`dualarm.model.system.DualArmSystem.forward_dynamics` and
+:func:`dualarm.sim.scipy_twin.estimate_object_state`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from dualarm.sim.kernels.cachedir import CACHE
+from dualarm.sim.kernels.dynamics import arm_Cv, arm_G, arm_Hv
+from dualarm.sim.kernels.layout import (
+    DYN_OBJECT_INERTIA,
+    DYN_OBJECT_MASS,
+    DYN_OBJECT_WEIGHT,
+    GEO_BASE_X,
+    GEO_BASE_Y,
+    GEO_COS_GRASP,
+    GEO_GRASP_X,
+    GEO_GRASP_Y,
+    GEO_L1,
+    GEO_L2,
+    GEO_L3,
+    GEO_SIN_GRASP,
+    GEO_TURNS,
+)
+
+# offsets into the plant's work array (at least WORK entries)
+W_BZ = 0  # (6,) B ż
+W_U = 6  # (6,) H B ż + C q̇ + G + F_v q̇ - τ
+W_HA = 12  # (6,) H A[:, c]
+W_QDD = 18  # (6,) q̈ (contact wrench)
+W_V = 24  # (6,) H q̈ + C q̇ + G (contact wrench)
+WORK = 30
+
+
+@njit(cache=CACHE, inline="always")
+def _reduced_inertia(dyn, cd, A, w):
+    """Upper triangle of M = Aᵀ H A + H_z (symmetric), column by column through H A."""
+    m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+    for c in range(3):
+        for i in range(2):
+            o = 3 * i
+            arm_Hv(dyn, i, cd, A[o, c], A[o + 1, c], A[o + 2, c], w, W_HA + o)
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for k in range(6):
+            a0 += A[k, 0] * w[W_HA + k]
+            a1 += A[k, 1] * w[W_HA + k]
+            a2 += A[k, 2] * w[W_HA + k]
+        if c == 0:
+            m00, m01, m02 = a0, a1, a2
+        elif c == 1:
+            m11, m12 = a1, a2
+        else:
+            m22 = a2
+    m00 += dyn[DYN_OBJECT_MASS]
+    m11 += dyn[DYN_OBJECT_MASS]
+    m22 += dyn[DYN_OBJECT_INERTIA]
+    return m00, m01, m02, m11, m12, m22
+
+
+@njit(cache=CACHE)
+def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
+    """Reduced closed-chain dynamics: (Aᵀ H A + H_z) z̈ = Aᵀ (τ - F_v q̇) - Aᵀ(H B ż + C q̇ + G) - g_z.
+
+    Writes z̈ (3,). Returns the determinant of the reduced inertia (non-positive: broken).
+    ``w`` work array of at least WORK entries.
+    """
+    for k in range(6):
+        w[W_BZ + k] = B[k, 0] * zd[0] + B[k, 1] * zd[1] + B[k, 2] * zd[2]
+        w[W_U + k] = 0.0
+    for i in range(2):
+        o = 3 * i
+        arm_Hv(dyn, i, cd, w[W_BZ + o], w[W_BZ + o + 1], w[W_BZ + o + 2], w, W_U + o)
+        arm_Cv(dyn, i, sd, phid, qd[o], qd[o + 1], qd[o + 2], w, W_U + o)
+        arm_G(dyn, i, cs, w, W_U + o)
+    for k in range(6):
+        w[W_U + k] += fric[k] * qd[k] - tau_app[k]
+    r0 = 0.0
+    r1 = -dyn[DYN_OBJECT_WEIGHT]
+    r2 = 0.0
+    for k in range(6):
+        r0 -= A[k, 0] * w[W_U + k]
+        r1 -= A[k, 1] * w[W_U + k]
+        r2 -= A[k, 2] * w[W_U + k]
+    m00, m01, m02, m11, m12, m22 = _reduced_inertia(dyn, cd, A, w)
+    # symmetric 3x3 solve by cofactors
+    c00 = m11 * m22 - m12 * m12
+    c01 = m12 * m02 - m01 * m22
+    c02 = m01 * m12 - m11 * m02
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    inv = 1.0 / det
+    c11 = m00 * m22 - m02 * m02
+    c12 = m02 * m01 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    zdd[0] = (c00 * r0 + c01 * r1 + c02 * r2) * inv
+    zdd[1] = (c01 * r0 + c11 * r1 + c12 * r2) * inv
+    zdd[2] = (c02 * r0 + c12 * r1 + c22 * r2) * inv
+    return det
+
+
+@njit(cache=CACHE)
+def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, F, w):
+    """F (6,) = J_B⁻ᵀ (τ - F_v q̇ - H q̈ - C q̇ - G) with q̈ = A z̈ + B ż (eq. 2)."""
+    for k in range(6):
+        w[W_QDD + k] = (
+            A[k, 0] * zdd[0]
+            + A[k, 1] * zdd[1]
+            + A[k, 2] * zdd[2]
+            + B[k, 0] * zd[0]
+            + B[k, 1] * zd[1]
+            + B[k, 2] * zd[2]
+        )
+        w[W_V + k] = 0.0
+    for i in range(2):
+        o = 3 * i
+        arm_Hv(dyn, i, cd, w[W_QDD + o], w[W_QDD + o + 1], w[W_QDD + o + 2], w, W_V + o)
+        arm_Cv(dyn, i, sd, phid, qd[o], qd[o + 1], qd[o + 2], w, W_V + o)
+        arm_G(dyn, i, cs, w, W_V + o)
+    for i in range(2):
+        o = 3 * i
+        for a in range(3):
+            acc = 0.0
+            for c in range(3):
+                acc += Ji[i, c, a] * (tau_app[o + c] - fric[o + c] * qd[o + c] - w[W_V + o + c])
+            F[o + a] = acc
+
+
+@njit(cache=CACHE)
+def estimate(qm, qdm, geo, zh, zdh):
+    """Object state from measured joints: forward kinematics of each arm, averaged."""
+    for k in range(3):
+        zh[k] = 0.0
+        zdh[k] = 0.0
+    for i in range(2):
+        bx, by = geo[i, GEO_BASE_X], geo[i, GEO_BASE_Y]
+        l1, l2, l3 = geo[i, GEO_L1], geo[i, GEO_L2], geo[i, GEO_L3]
+        gx, gy = geo[i, GEO_GRASP_X], geo[i, GEO_GRASP_Y]
+        cga, sga = geo[i, GEO_COS_GRASP], geo[i, GEO_SIN_GRASP]
+        p1 = qm[3 * i]
+        p2 = p1 + qm[3 * i + 1]
+        p3 = p2 + qm[3 * i + 2]
+        w1 = qdm[3 * i]
+        w2 = w1 + qdm[3 * i + 1]
+        w3 = w2 + qdm[3 * i + 2]
+        c1, s1 = math.cos(p1), math.sin(p1)
+        c2, s2 = math.cos(p2), math.sin(p2)
+        c3, s3 = math.cos(p3), math.sin(p3)
+        ex = bx + l1 * c1 + l2 * c2 + l3 * c3
+        ey = by + l1 * s1 + l2 * s2 + l3 * s3
+        vx = -(l1 * s1 * w1 + l2 * s2 * w2 + l3 * s3 * w3)
+        vy = l1 * c1 * w1 + l2 * c2 * w2 + l3 * c3 * w3
+        # θ = φ3 - grasp angle - the whole turns the joint angles carried at the start: the
+        # measured angles are multi-turn, so θ is too (never re-wrapped)
+        ct = c3 * cga + s3 * sga
+        st = s3 * cga - c3 * sga
+        th = p3 - math.atan2(sga, cga) - geo[i, GEO_TURNS]
+        rx = ct * gx - st * gy
+        ry = st * gx + ct * gy
+        zh[0] += 0.5 * (ex - rx)
+        zh[1] += 0.5 * (ey - ry)
+        zh[2] += 0.5 * th
+        zdh[0] += 0.5 * (vx + w3 * ry)
+        zdh[1] += 0.5 * (vy - w3 * rx)
+        zdh[2] += 0.5 * w3

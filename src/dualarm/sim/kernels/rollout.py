@@ -1,0 +1,385 @@
+"""The closed loop in time: the controller (eq. 5-12) driving the plant, integrated by fixed-step
+RK4 and checked against the limits of eq. 19 at every sample; one rollout or a batch in parallel.
+
+Array layouts: :mod:`dualarm.sim.kernels.layout`. Twin: :mod:`dualarm.sim.scipy_twin`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from dualarm.sim.kernels.cachedir import CACHE
+from dualarm.sim.kernels.controller import WORK as CONTROLLER_WORK
+from dualarm.sim.kernels.controller import controller
+from dualarm.sim.kernels.kinematics import angles, kinematics, kinematics_buffers
+from dualarm.sim.kernels.layout import (
+    DIVERGED,
+    DIVERGENCE_SPEED,
+    INFO_SAMPLES,
+    INFO_STATUS,
+    LIM_Q_MAX,
+    LIM_Q_MIN,
+    LIM_QD_MAX,
+    LIM_TAU_MAX,
+    MARGIN_ANGLE,
+    MARGIN_TORQUE,
+    MARGIN_VELOCITY,
+    NOISE_Q,
+    NOISE_QD,
+    OPT_DT,
+    OPT_EVERY,
+    OPT_NOISY,
+    OPT_RECORD,
+    OPT_SATURATE,
+    OPT_SING_TOL,
+    OPT_STOP_FIRST,
+    OPT_T_END,
+    SINGULAR,
+    VIOLATION,
+)
+from dualarm.sim.kernels.plant import WORK as PLANT_WORK
+from dualarm.sim.kernels.plant import contact_wrench, estimate, plant_accel
+from dualarm.sim.kernels.zref import ref_eval
+
+
+@njit(cache=CACHE)
+def step_count(t0, t_end, dt):
+    """(full steps of dt, the shorter last step [s], number of steps) from t0 to t_end."""
+    span = t_end - t0
+    n_full = int(math.floor(span / dt + 1e-9))
+    last = span - n_full * dt
+    n_steps = n_full + (1 if last > 1e-12 * max(1.0, span) else 0)
+    return n_full, last, n_steps
+
+
+@njit(cache=CACHE)
+def reset_margins(marg, marg_idx, marg_val):
+    """Margins (3, 6) to +inf, their sample index to -1 and value to 0."""
+    for a in range(3):
+        for j in range(6):
+            marg[a, j] = np.inf
+            marg_idx[a, j] = -1
+            marg_val[a, j] = 0.0
+
+
+@njit(cache=CACHE, inline="always")
+def diverged(z, zd):
+    """Non-finite state, or an object speed no robot reaches: the integration diverged."""
+    bad = False
+    for a in range(3):
+        if not (math.isfinite(z[a]) and abs(zd[a]) < DIVERGENCE_SPEED):
+            bad = True
+    return bad
+
+
+@njit(cache=CACHE, inline="always")
+def apply_torque(tau, lim, saturate, tau_app):
+    """τ_applied: the command, clipped at ±τ_max when the actuators saturate."""
+    for j in range(6):
+        ta = tau[j]
+        if saturate:
+            ta = min(max(ta, -lim[LIM_TAU_MAX, j]), lim[LIM_TAU_MAX, j])
+        tau_app[j] = ta
+
+
+@njit(cache=CACHE, inline="always")
+def track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val):
+    """Update the smallest margins of eq. 19 with sample k; True when a limit is broken."""
+    violated = False
+    for j in range(6):
+        m0 = min(q[j] - lim[LIM_Q_MIN, j], lim[LIM_Q_MAX, j] - q[j])
+        m1 = 1.0 - abs(qd[j]) / lim[LIM_QD_MAX, j]
+        m2 = 1.0 - abs(tau[j]) / lim[LIM_TAU_MAX, j]
+        if m0 < marg[MARGIN_ANGLE, j]:
+            marg[MARGIN_ANGLE, j] = m0
+            marg_idx[MARGIN_ANGLE, j] = k
+            marg_val[MARGIN_ANGLE, j] = q[j]
+        if m1 < marg[MARGIN_VELOCITY, j]:
+            marg[MARGIN_VELOCITY, j] = m1
+            marg_idx[MARGIN_VELOCITY, j] = k
+            marg_val[MARGIN_VELOCITY, j] = qd[j]
+        if m2 < marg[MARGIN_TORQUE, j]:
+            marg[MARGIN_TORQUE, j] = m2
+            marg_idx[MARGIN_TORQUE, j] = k
+            marg_val[MARGIN_TORQUE, j] = tau[j]
+        if m0 < 0.0 or m1 < 0.0 or m2 < 0.0:
+            violated = True
+    return violated
+
+
+@njit(cache=CACHE)
+def record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec_qd, rec_tau,
+                  rec_tapp, rec_F, rec_V):  # fmt: skip
+    """Row k of the recorded arrays."""
+    for a in range(3):
+        rec_z[k, a] = z[a]
+        rec_zd[k, a] = zd[a]
+    for j in range(6):
+        rec_q[k, j] = q[j]
+        rec_qd[k, j] = qd[j]
+        rec_tau[k, j] = tau[j]
+        rec_tapp[k, j] = tau_app[j]
+        rec_F[k, j] = F[j]
+    rec_V[k] = V
+
+
+@njit(cache=CACHE, inline="always")
+def measure(q, qd, noise, row, qm, qdm):
+    """Measured joints: q + n_q, q̇ + n_q̇ with noise row ``row``."""
+    for j in range(6):
+        qm[j] = q[j] + noise[row, NOISE_Q + j]
+        qdm[j] = qd[j] + noise[row, NOISE_QD + j]
+
+
+@njit(cache=CACHE)
+def rollout_one(
+    geo,
+    dyn_c,
+    dyn_p,
+    fric,
+    gains,
+    lim,
+    opts,
+    breaks,
+    coefs,
+    z0,
+    zd0,
+    q_ref,
+    noise,
+    rec_z,
+    rec_zd,
+    rec_q,
+    rec_qd,
+    rec_tau,
+    rec_tapp,
+    rec_F,
+    rec_V,
+    marg,
+    marg_idx,
+    marg_val,
+    info,
+):
+    """Simulate one closed-loop rollout from t = breaks[0] to opts[OPT_T_END].
+
+    Records sample k at t0 + k dt (the last sample at t_end) when opts[OPT_RECORD] is set; always
+    tracks, per constraint kind (angle, velocity, torque) and joint, the smallest margin, its
+    sample index and the value there. info = (status, number of samples evaluated).
+
+    This is the kernel's time loop, longer than the other functions on purpose: it owns the work
+    arrays, and a helper needing all of them costs time. The controller call (estimate, second
+    kinematics, eq. 5-12) is written out at the sample point and at the RK4 stages: numba cannot
+    inline a call of more than 30 arguments (CPython passes them as a tuple) and a shared
+    ``inline="always"`` helper taking the work arrays as tuples made a 2-s rollout 1.78x slower
+    (paired runs on ``paper``).
+    """
+    dt = opts[OPT_DT]
+    every = int(opts[OPT_EVERY])
+    saturate = opts[OPT_SATURATE] != 0.0
+    stop_first = opts[OPT_STOP_FIRST] != 0.0
+    noisy = opts[OPT_NOISY] != 0.0
+    record = opts[OPT_RECORD] != 0.0
+    tol = opts[OPT_SING_TOL]
+    t0 = breaks[0]
+    t_end = opts[OPT_T_END]
+    n_full, last, n_steps = step_count(t0, t_end, dt)
+
+    cs, cd, sd, J, Ji, A, B, qd, phid, r = kinematics_buffers()
+    # the controller's own kinematics when it sees a noisy estimate
+    cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2 = kinematics_buffers()
+    w = np.empty(PLANT_WORK)
+    wc = np.empty(CONTROLLER_WORK)
+    zr = np.empty(3)
+    zrd = np.empty(3)
+    zrdd = np.empty(3)
+    z = z0.copy()
+    zd = zd0.copy()
+    zs = np.empty(3)
+    zds = np.empty(3)
+    zh = np.empty(3)
+    zdh = np.empty(3)
+    kz = np.empty((4, 3))
+    kzd = np.empty((4, 3))
+    zdd = np.empty(3)
+    q = q_ref.copy()
+    q_prev = q_ref.copy()
+    qm = np.empty(6)
+    qdm = np.empty(6)
+    tau = np.zeros(6)
+    tau_app = np.empty(6)
+    F = np.empty(6)
+    V = 0.0
+    reset_margins(marg, marg_idx, marg_val)
+    status = 0
+    n_done = 0
+    t = t0
+    for k in range(n_steps + 1):
+        # ---- evaluate the sample point
+        if diverged(z, zd):
+            status = DIVERGED
+            break
+        status = kinematics(z, zd, geo, tol, cs, cd, sd, J, Ji, A, B, qd, phid, r)
+        if status != 0:
+            break
+        angles(cs, q_prev, q)
+        for j in range(6):
+            q_prev[j] = q[j]
+        if every == 0 or k % every == 0:
+            ref_eval(breaks, coefs, t, zr, zrd, zrdd)
+            if noisy:
+                measure(q, qd, noise, k // every if every > 0 else k, qm, qdm)
+                estimate(qm, qdm, geo, zh, zdh)
+                status = kinematics(
+                    zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2
+                )
+                if status != 0:
+                    break
+                V = controller(
+                    zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2, phid2, r2,
+                    tau, wc, record,
+                )  # fmt: skip
+            else:
+                V = controller(
+                    z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc,
+                    record,
+                )  # fmt: skip
+        apply_torque(tau, lim, saturate, tau_app)
+        det = plant_accel(zd, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
+        if not (det > 0.0):
+            status = SINGULAR
+            break
+        # ---- constraints (eq. 19) and recording
+        violated = track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val)
+        if record:
+            contact_wrench(tau_app, zd, zdd, dyn_p, fric, cs, cd, sd, Ji, A, B, qd, phid, F, w)
+            record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec_qd,
+                          rec_tau, rec_tapp, rec_F, rec_V)  # fmt: skip
+        n_done = k + 1
+        if violated and stop_first:
+            status = VIOLATION
+            break
+        if k == n_steps:
+            break
+        # ---- one RK4 step of length h
+        h = dt if k < n_full else last
+        for a in range(3):
+            kz[0, a] = zd[a]
+            kzd[0, a] = zdd[a]
+        for st in range(1, 4):
+            c = 0.5 * h if st < 3 else h
+            for a in range(3):
+                zs[a] = z[a] + c * kz[st - 1, a]
+                zds[a] = zd[a] + c * kzd[st - 1, a]
+            status = kinematics(zs, zds, geo, tol, cs, cd, sd, J, Ji, A, B, qd, phid, r)
+            if status != 0:
+                break
+            if every == 0:
+                ref_eval(breaks, coefs, t + c, zr, zrd, zrdd)
+                if noisy:
+                    # noise held over the step; the controller sees the estimate of the stage
+                    angles(cs, q_prev, qm)
+                    for j in range(6):
+                        qm[j] += noise[k, NOISE_Q + j]
+                        qdm[j] = qd[j] + noise[k, NOISE_QD + j]
+                    estimate(qm, qdm, geo, zh, zdh)
+                    status = kinematics(
+                        zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2
+                    )
+                    if status != 0:
+                        break
+                    controller(
+                        zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2, phid2,
+                        r2, tau, wc, False,
+                    )  # fmt: skip
+                else:
+                    controller(
+                        zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau,
+                        wc, False,
+                    )  # fmt: skip
+                apply_torque(tau, lim, saturate, tau_app)
+            det = plant_accel(zds, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
+            if not (det > 0.0):
+                status = SINGULAR
+                break
+            for a in range(3):
+                kz[st, a] = zds[a]
+                kzd[st, a] = zdd[a]
+        if status != 0:
+            break
+        for a in range(3):
+            z[a] += h / 6.0 * (kz[0, a] + 2.0 * kz[1, a] + 2.0 * kz[2, a] + kz[3, a])
+            zd[a] += h / 6.0 * (kzd[0, a] + 2.0 * kzd[1, a] + 2.0 * kzd[2, a] + kzd[3, a])
+        t = t0 + (k + 1) * dt if k + 1 <= n_full else t_end
+    info[INFO_STATUS] = status
+    info[INFO_SAMPLES] = n_done
+
+
+@njit(cache=CACHE, parallel=True)
+def rollout_batch(
+    geo,
+    dyn_c,
+    dyn_p,
+    fric,
+    gains,
+    lim,
+    opts,
+    n_pieces,
+    breaks,
+    coefs,
+    z0,
+    zd0,
+    q_ref,
+    noise,
+    rec_z,
+    rec_zd,
+    rec_q,
+    rec_qd,
+    rec_tau,
+    rec_tapp,
+    rec_F,
+    rec_V,
+    marg,
+    marg_idx,
+    marg_val,
+    info,
+):
+    """:func:`rollout_one` for each of a batch of references, in parallel over the batch.
+
+    Per-trajectory arrays carry a leading batch axis; ``opts`` is (B, OPTS_SIZE); references are
+    padded to the longest, ``n_pieces`` (B,) says how many pieces each has. Record arrays may
+    have length 1 along the batch axis when recording is off.
+    """
+    nb = z0.shape[0]
+    rb = rec_z.shape[0]
+    for b in prange(nb):
+        rbi = np.int64(b) if rb == nb else np.int64(0)
+        P = n_pieces[b]
+        rollout_one(
+            geo,
+            dyn_c,
+            dyn_p,
+            fric,
+            gains,
+            lim,
+            opts[b],
+            breaks[b, : P + 1],
+            coefs[b, :P],
+            z0[b],
+            zd0[b],
+            q_ref,
+            noise,
+            rec_z[rbi],
+            rec_zd[rbi],
+            rec_q[rbi],
+            rec_qd[rbi],
+            rec_tau[rbi],
+            rec_tapp[rbi],
+            rec_F[rbi],
+            rec_V[rbi],
+            marg[b],
+            marg_idx[b],
+            marg_val[b],
+            info[b],
+        )
