@@ -17,10 +17,10 @@ def reference_runs(
 ) -> dict[str, Any]:
     """``simulate_reference`` once per tolerance: wall time, speed-up over the kernel's one-core
     medians (``kernel_1`` record off, ``kernel_1_rec`` record on, ``sim`` = ``simulate()``) and
-    the largest pose difference; ``available`` False when :mod:`dualarm.sim.reference` is
+    the largest pose difference; ``available`` False when :mod:`dualarm.sim.scipy_twin` is
     missing."""
     try:
-        from dualarm.sim.reference import simulate_reference
+        from dualarm.sim.scipy_twin import simulate_reference
     except ImportError as exc:
         return {
             "available": False,
