@@ -16,8 +16,9 @@ Control modes, as in the kernel:
 
 - continuous (``plant.control_period == 0``): the controller is part of the right-hand side.
   Without noise one ``solve_ivp`` covers the whole span (split only at the reference's break
-  points, where z̈_d may jump), samples taken by its dense output. With noise the measurement
-  noise row k is held over [t_k, t_k+1], so the span is integrated step by step.
+  points, where z̈_d may jump, each part reading the reference from its own side), samples taken
+  by its dense output. With noise the measurement noise row k is held over [t_k, t_k+1], so the
+  span is integrated step by step (split at the breaks likewise).
 - digital (``control_period > 0``): the controller runs at every ``control_steps`` integration
   step (sample index k = 0, every, 2 every, ...) on the measurement at that sample; its torque
   is held (zero-order hold) while ``solve_ivp`` integrates to the next controller sample.
@@ -195,16 +196,27 @@ class ReferenceLoop:
 
     # ---- right-hand sides -------------------------------------------------------------------
     def closed_loop_rhs(
-        self, traj: Trajectory, noise: np.ndarray | None
+        self,
+        traj: Trajectory,
+        noise: np.ndarray | None,
+        window: tuple[float, float] | None = None,
     ) -> Callable[[float, np.ndarray], np.ndarray]:
-        """d/dt (z, ż) with the controller in the loop (continuous control)."""
+        """d/dt (z, ż) with the controller in the loop (continuous control).
+
+        ``window`` (ta, tb): the reference is read inside the open interval, one ulp in from its
+        ends, so that an integration over [ta, tb] between two breaks sees the one polynomial
+        piece of that interval (the right limit at ta, the left limit at tb).
+        """
         near = self.q_start.copy()
+        lo, hi = (-np.inf, np.inf) if window is None else window
+        lo, hi = np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf)
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
             z, zd = y[:3], y[3:]
             q = self._guarded(t, self.angles, z, near)
             near[:] = q
-            out = self._guarded(t, self.command, traj, t, z, zd, q, noise)
+            t_ref = min(max(t, lo), hi)
+            out = self._guarded(t, self.command, traj, t_ref, z, zd, q, noise)
             zdd, _ = self.dynamics(z, zd, q, self.applied(out.tau))
             return np.concatenate([zd, zdd])
 
@@ -275,16 +287,20 @@ class ReferenceLoop:
         if self.every == 0 and noise is None:
             # one integration over the span, split at the reference's breaks (z̈_d may jump)
             cuts = [t0] + [b for b in traj.breaks if t0 < b < end] + [end]
-            rhs = self.closed_loop_rhs(traj, None)
             y = Y[0].copy()
             for ta, tb in itertools.pairwise(cuts):
+                rhs = self.closed_loop_rhs(traj, None, (ta, tb))
                 inside = np.flatnonzero((t >= ta) & (t <= tb))
                 Y[inside], y = self._solve(rhs, ta, tb, y, t[inside])
         elif self.every == 0:
             # continuous control, noise row k held over [t_k, t_k+1]
             for k in range(n - 1):
-                rhs = self.closed_loop_rhs(traj, noise[k])
-                _, Y[k + 1] = self._solve(rhs, t[k], t[k + 1], Y[k], None)
+                y = Y[k]
+                inner = [b for b in traj.breaks if t[k] < b < t[k + 1]]
+                for ta, tb in itertools.pairwise([t[k], *inner, t[k + 1]]):
+                    rhs = self.closed_loop_rhs(traj, noise[k], (ta, tb))
+                    _, y = self._solve(rhs, ta, tb, y, None)
+                Y[k + 1] = y
         else:
             # digital control: controller at samples 0, every, 2 every, ...; torque held between
             near = self.q_start

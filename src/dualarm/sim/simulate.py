@@ -24,6 +24,7 @@ from dualarm.sim.kernels.layout import (
     pack_geometry,
     pack_options,
 )
+from dualarm.sim.kernels.stiffness import integration_substeps
 from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -139,9 +140,14 @@ class ClosedLoop:
 
     Build it once per scenario and pass it down (docs/architecture.md): the planner, the bound
     and the study share one instance instead of looking it up.
+
+    The scenario's dt is the sample (recording, constraint and digital-controller) period; the
+    plant is integrated by ``substeps`` RK4 steps per sample, chosen from ``fastest_mode`` [1/s],
+    the largest |λ| of the closed loop linearised along the path, so that |λ| h <= 1. Raises
+    ScenarioError when that would take more than 1000 steps per sample.
     """
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, scenario: Scenario, *, substeps: int | None = None) -> None:
         self.scenario = scenario
         self.model = DualArmSystem(scenario)
         self.plant_model = DualArmSystem.plant(scenario)
@@ -159,6 +165,13 @@ class ClosedLoop:
         self.q_ref = m.start_configuration
         self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
         self.zd_start = as_array(scenario.task.start_velocity)
+        # RK4 steps per sample period: from the closed loop's fastest mode along the path
+        # (sim/kernels/stiffness.py); ``substeps`` overrides the choice (tests)
+        args = (self.geo, self.dyn_c, self.dyn_p, self.fric, self.gains, SINGULAR_TOL)
+        self.fastest_mode, auto = integration_substeps(
+            args, scenario.task.start, scenario.task.goal, self.dt, self.every == 0, scenario.name
+        )
+        self.substeps = auto if substeps is None else int(substeps)
 
     def noise(self, n_samples: int) -> np.ndarray:
         """(max(n_samples, 1), 12) the plant's measurement noise, or one row of zeros without
@@ -214,7 +227,7 @@ class ClosedLoop:
             record=record,
             singular_tol=SINGULAR_TOL,
             t_end=ends,
-            substeps=1,
+            substeps=self.substeps,
         )
         rb, rn = (nb, n_max) if record else (1, 1)
         rec = {

@@ -36,6 +36,7 @@ from dualarm.sim.kernels.layout import (
     OPT_SATURATE,
     OPT_SING_TOL,
     OPT_STOP_FIRST,
+    OPT_SUBSTEPS,
     OPT_T_END,
     SINGULAR,
     VIOLATION,
@@ -134,6 +135,30 @@ def measure(q, qd, noise, row, qm, qdm):
         qdm[j] = qd[j] + noise[row, NOISE_QD + j]
 
 
+@njit(cache=CACHE, inline="always")
+def next_break(breaks, ib, ta, eps):
+    """The first index >= ib of a break after ta + eps (breaks.shape[0] when none)."""
+    n = breaks.shape[0]
+    while ib < n and breaks[ib] <= ta + eps:
+        ib += 1
+    return ib
+
+
+@njit(cache=CACHE, inline="always")
+def same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
+    """True when two reference evaluations agree to 1e-12 (relative, or absolute below 1): the
+    two sides of a break where z_d, ż_d and z̈_d are continuous."""
+    same = True
+    for a in range(3):
+        if (
+            abs(zr[a] - zr2[a]) > 1e-12 * (1.0 + abs(zr[a]))
+            or abs(zrd[a] - zrd2[a]) > 1e-12 * (1.0 + abs(zrd[a]))
+            or abs(zrdd[a] - zrdd2[a]) > 1e-12 * (1.0 + abs(zrdd[a]))
+        ):
+            same = False
+    return same
+
+
 @njit(cache=CACHE)
 def rollout_one(
     geo,
@@ -185,6 +210,10 @@ def rollout_one(
     t0 = breaks[0]
     t_end = opts[OPT_T_END]
     n_full, last, n_steps = step_count(t0, t_end, dt)
+    nsub = max(1, int(opts[OPT_SUBSTEPS]))
+    continuous = every == 0
+    eps = 1e-9 * dt  # a break this close to a step's end is at its end
+    ib = 0  # breaks[:ib] are behind the current step
 
     cs, cd, sd, J, Ji, A, B, qd, phid, r = kinematics_buffers()
     # the controller's own kinematics when it sees a noisy estimate
@@ -194,6 +223,9 @@ def rollout_one(
     zr = np.empty(3)
     zrd = np.empty(3)
     zrdd = np.empty(3)
+    zr2 = np.empty(3)
+    zrd2 = np.empty(3)
+    zrdd2 = np.empty(3)
     z = z0.copy()
     zd = zd0.copy()
     zs = np.empty(3)
@@ -206,6 +238,7 @@ def rollout_one(
     q = q_ref.copy()
     q_prev = q_ref.copy()
     qm = np.empty(6)
+    qs = np.empty(6)
     qdm = np.empty(6)
     tau = np.zeros(6)
     tau_app = np.empty(6)
@@ -262,55 +295,115 @@ def rollout_one(
             break
         if k == n_steps:
             break
-        # ---- one RK4 step of length h
-        h = dt if k < n_full else last
-        for a in range(3):
-            kz[0, a] = zd[a]
-            kzd[0, a] = zdd[a]
-        for st in range(1, 4):
-            c = 0.5 * h if st < 3 else h
-            for a in range(3):
-                zs[a] = z[a] + c * kz[st - 1, a]
-                zds[a] = zd[a] + c * kzd[st - 1, a]
-            status = kinematics(zs, zds, geo, tol, cs, cd, sd, J, Ji, A, B, qd, phid, r)
+        # ---- to the next sample: nsub RK4 steps of H / nsub, split at the reference's breaks
+        # (continuous control: z̈_d may jump there) so that each step sees a smooth z_d
+        H = dt if k < n_full else last
+        hs = H / nsub
+        ta = t
+        h = hs
+        j = 0
+        side0 = 0  # the reference's side at the step's start (stage 0)
+        t_st0 = t
+        have_k1 = True  # stage 0 is the sample's own evaluation (zdd)
+        if continuous:
+            ib = next_break(breaks, ib, ta, eps)
+            if ib > 0 and breaks[ib - 1] >= ta - eps:
+                # a break at the sample: go on with the right limit where it differs
+                ref_eval(breaks, coefs, max(ta, breaks[ib - 1]), zr2, zrd2, zrdd2, 1)
+                if not same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
+                    have_k1 = False
+                    side0 = 1
+                    t_st0 = max(ta, breaks[ib - 1])
+        while True:
+            te = ta + h
+            t_last = te  # time and side of the last stage
+            side_last = 0
+            split = False
+            if continuous:
+                ib = next_break(breaks, ib, ta, eps)
+                if ib < breaks.shape[0]:
+                    b = breaks[ib]
+                    if b < te - eps:
+                        split = True
+                        h = b - ta
+                        t_last = b
+                        side_last = -1
+                    elif b <= te + eps:
+                        t_last = min(te, b)
+                        side_last = -1
+            if have_k1:
+                for a in range(3):
+                    kz[0, a] = zd[a]
+                    kzd[0, a] = zdd[a]
+            for st in range(1 if have_k1 else 0, 4):
+                c = 0.0 if st == 0 else (0.5 * h if st < 3 else h)
+                for a in range(3):
+                    zs[a] = z[a] + c * kz[st - 1, a] if st > 0 else z[a]
+                    zds[a] = zd[a] + c * kzd[st - 1, a] if st > 0 else zd[a]
+                status = kinematics(zs, zds, geo, tol, cs, cd, sd, J, Ji, A, B, qd, phid, r)
+                if status != 0:
+                    break
+                if continuous:
+                    if st == 0:
+                        ref_eval(breaks, coefs, t_st0, zr, zrd, zrdd, side0)
+                    elif st == 3:
+                        ref_eval(breaks, coefs, t_last, zr, zrd, zrdd, side_last)
+                    else:
+                        ref_eval(breaks, coefs, ta + c, zr, zrd, zrdd)
+                    if noisy:
+                        # noise held over the sample period; the controller sees the estimate
+                        # of the stage
+                        angles(cs, q_prev, qs)
+                        measure(qs, qd, noise, k, qm, qdm)
+                        estimate(qm, qdm, geo, zh, zdh)
+                        status = kinematics(
+                            zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2
+                        )
+                        if status != 0:
+                            break
+                        controller(
+                            zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2,
+                            phid2, r2, tau, wc, False,
+                        )  # fmt: skip
+                    else:
+                        controller(
+                            zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r,
+                            tau, wc, False,
+                        )  # fmt: skip
+                    apply_torque(tau, lim, saturate, tau_app)
+                det = plant_accel(zds, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
+                if not (det > 0.0):
+                    status = SINGULAR
+                    break
+                for a in range(3):
+                    kz[st, a] = zds[a]
+                    kzd[st, a] = zdd[a]
             if status != 0:
                 break
-            if every == 0:
-                ref_eval(breaks, coefs, t + c, zr, zrd, zrdd)
-                if noisy:
-                    # noise held over the step; the controller sees the estimate of the stage
-                    angles(cs, q_prev, qm)
-                    for j in range(6):
-                        qm[j] += noise[k, NOISE_Q + j]
-                        qdm[j] = qd[j] + noise[k, NOISE_QD + j]
-                    estimate(qm, qdm, geo, zh, zdh)
-                    status = kinematics(
-                        zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2
-                    )
-                    if status != 0:
-                        break
-                    controller(
-                        zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2, phid2,
-                        r2, tau, wc, False,
-                    )  # fmt: skip
-                else:
-                    controller(
-                        zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau,
-                        wc, False,
-                    )  # fmt: skip
-                apply_torque(tau, lim, saturate, tau_app)
-            det = plant_accel(zds, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
-            if not (det > 0.0):
-                status = SINGULAR
-                break
             for a in range(3):
-                kz[st, a] = zds[a]
-                kzd[st, a] = zdd[a]
+                z[a] += h / 6.0 * (kz[0, a] + 2.0 * kz[1, a] + 2.0 * kz[2, a] + kz[3, a])
+                zd[a] += h / 6.0 * (kzd[0, a] + 2.0 * kzd[1, a] + 2.0 * kzd[2, a] + kzd[3, a])
+            have_k1 = False
+            if split:  # on from the break, with the right limit
+                ta = t_last
+                h = te - t_last
+                t_st0 = t_last
+                side0 = 1
+                continue
+            j += 1
+            if j == nsub:
+                break
+            ta = t + j * hs
+            h = hs
+            t_st0 = ta
+            side0 = 0
+            if continuous:
+                ib = next_break(breaks, ib, ta, eps)
+                if ib > 0 and breaks[ib - 1] >= ta - eps:
+                    t_st0 = max(ta, breaks[ib - 1])
+                    side0 = 1
         if status != 0:
             break
-        for a in range(3):
-            z[a] += h / 6.0 * (kz[0, a] + 2.0 * kz[1, a] + 2.0 * kz[2, a] + kz[3, a])
-            zd[a] += h / 6.0 * (kzd[0, a] + 2.0 * kzd[1, a] + 2.0 * kzd[2, a] + kzd[3, a])
         t = t0 + (k + 1) * dt if k + 1 <= n_full else t_end
     info[INFO_STATUS] = status
     info[INFO_SAMPLES] = n_done

@@ -2,7 +2,11 @@
 
 ``breaks`` (P+1,) [s] and ``coefs`` (P, 3, K) are :class:`~dualarm.trajectory.Trajectory`'s
 arrays (coefficients in increasing powers of the time since the piece's start); outside
-[breaks[0], breaks[P]] the reference rests at its end pose.
+[breaks[0], breaks[P]] the reference rests at its end pose. At a break the derivatives may jump:
+``side`` picks the value there, 0 as :meth:`~dualarm.trajectory.Trajectory.evaluate` (the piece
+starting at the break, the last piece at the end), -1 the left limit, +1 the right limit (at rest
+after the end). The closed loop integrates up to a break with the left limit and on from it with
+the right one.
 """
 
 from __future__ import annotations
@@ -13,20 +17,21 @@ from dualarm.sim.kernels.cachedir import CACHE
 
 
 @njit(cache=CACHE)
-def ref_eval(breaks, coefs, t, zr, zrd, zrdd):
-    """Reference z_d, ż_d, z̈_d at time t (piecewise polynomial, held at rest outside)."""
+def ref_eval(breaks, coefs, t, zr, zrd, zrdd, side=0):
+    """Reference z_d, ż_d, z̈_d at time t (piecewise polynomial, held at rest outside); ``side``
+    at a break: 0 as ``Trajectory.evaluate``, -1 the left limit, +1 the right limit."""
     P = coefs.shape[0]
     K = coefs.shape[2]
     t0 = breaks[0]
     tf = breaks[P]
-    inside = t >= t0 and t <= tf
+    inside = (t > t0 if side < 0 else t >= t0) and (t < tf if side > 0 else t <= tf)
     tc = min(max(t, t0), tf)
     # the piece holding tc: bisection on the breaks (references may have many pieces)
     k = 0
     hi = P - 1
     while k < hi:
         mid = (k + hi + 1) // 2
-        if tc >= breaks[mid]:
+        if tc > breaks[mid] or (side >= 0 and tc == breaks[mid]):
             k = mid
         else:
             hi = mid - 1

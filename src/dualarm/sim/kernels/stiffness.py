@@ -1,0 +1,128 @@
+"""How stiff the closed loop is: its fastest linear mode along the task's path, and the RK4 steps
+per sample period that integrate it stably and accurately.
+
+With continuous control the integrator sees the controller (eq. 5-12) in the right-hand side:
+the feedback K_s through the reduced inertia Aᵀ H A + H_z can be fast on a light chain (no rotor
+inertia). With a digital controller the torque is held between controller samples, so the
+integrator sees the plant alone (friction through the inertia). The Jacobian of the right-hand
+side d/dt (z, ż) is taken by central differences of the compiled right-hand side at rest at a
+few poses along the straight start -> goal path (z_ref resting there), and the largest |λ| of its
+eigenvalues is the fastest mode. RK4 is stable for real λ h > -2.785; the step is kept at
+|λ| h <= STEP_RHO = 1, a factor 2.8 below that (paths off the straight line, nonlinearity) and
+where RK4's per-step amplification error (|λ| h)^5 / 120 stays under 1 %.
+Twin: the numpy model through :mod:`dualarm.sim.scipy_twin`'s right-hand side (tests).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dualarm.sim.kernels.cachedir import CACHE
+from dualarm.sim.kernels.controller import WORK as CONTROLLER_WORK
+from dualarm.sim.kernels.controller import controller
+from dualarm.sim.kernels.kinematics import kinematics, kinematics_buffers
+from dualarm.sim.kernels.plant import WORK as PLANT_WORK
+from dualarm.sim.kernels.plant import plant_accel
+
+STEP_RHO = 1.0
+"""Largest |λ| h the sub-step choice allows."""
+MAX_SUBSTEPS = 1000
+"""More RK4 steps per sample than this is taken as a scenario error (the run would crawl)."""
+POSES = 5
+"""Poses along the straight path where the closed loop is linearised."""
+RELATIVE_STEP = 1e-6
+"""Central-difference step, relative to max(1, |component|) [m, rad, m/s, rad/s]."""
+
+
+@njit(cache=CACHE)
+def loop_rhs(geo, dyn_c, dyn_p, fric, gains, tol, z, zd, zr, zrd, zrdd, tau, continuous, zdd):
+    """z̈ (3,) of the closed loop at (z, ż): with ``continuous`` the controller of eq. 5-12 tracks
+    (z_r, ż_r, z̈_r) and writes its command into ``tau`` (6,), else ``tau`` is held. No
+    saturation. Returns a status code (non-zero: unreachable, singular or broken inertia)."""
+    cs, cd, sd, J, Ji, A, B, qd, phid, r = kinematics_buffers()
+    status = kinematics(z, zd, geo, tol, cs, cd, sd, J, Ji, A, B, qd, phid, r)
+    if status != 0:
+        return status
+    if continuous:
+        wc = np.empty(CONTROLLER_WORK)
+        controller(z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc, False)
+    w = np.empty(PLANT_WORK)
+    det = plant_accel(zd, tau, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
+    return 0 if det > 0.0 else 4
+
+
+def loop_jacobian(
+    args: tuple, z: np.ndarray, zd: np.ndarray, continuous: bool
+) -> np.ndarray | None:
+    """(6, 6) Jacobian of d/dt (z, ż) at (z, ż) with z_ref resting at z, or None where the pose is
+    unreachable. ``args`` = (geo, dyn_c, dyn_p, fric, gains, singular tolerance)."""
+    zero = np.zeros(3)
+    zr = np.array(z, dtype=float)
+    tau = np.zeros(6)
+    zdd = np.empty(3)
+    # the torque held by a digital controller: its command at this state
+    if loop_rhs(*args, zr, np.asarray(zd, float), zr, zero, zero, tau, True, zdd) != 0:
+        return None
+    y0 = np.concatenate([zr, np.asarray(zd, float)])
+    jac = np.zeros((6, 6))
+    jac[:3, 3:] = np.eye(3)
+    for c in range(6):
+        h = RELATIVE_STEP * max(1.0, abs(y0[c]))
+        rows = []
+        for sign in (1.0, -1.0):
+            y = y0.copy()
+            y[c] += sign * h
+            held = tau.copy()
+            if loop_rhs(*args, y[:3], y[3:], zr, zero, zero, held, continuous, zdd) != 0:
+                return None
+            rows.append(zdd.copy())
+        jac[3:, c] = (rows[0] - rows[1]) / (2.0 * h)
+    return jac
+
+
+def fastest_mode(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
+    """Largest |λ| [1/s] of the closed loop's linearisation at POSES poses along start -> goal
+    (NaN when none is reachable)."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    worst = math.nan
+    for u in np.linspace(0.0, 1.0, POSES):
+        jac = loop_jacobian(args, start + u * (goal - start), np.zeros(3), continuous)
+        if jac is None or not np.all(np.isfinite(jac)):
+            continue
+        lam = float(np.max(np.abs(np.linalg.eigvals(jac))))
+        worst = lam if math.isnan(worst) else max(worst, lam)
+    return worst
+
+
+def substeps_for(rate: float, dt: float) -> int:
+    """RK4 steps per sample period dt that keep |λ| h <= STEP_RHO for the mode ``rate`` [1/s]."""
+    if not math.isfinite(rate):
+        return 1
+    return max(1, math.ceil(rate * dt / STEP_RHO - 1e-12))
+
+
+def integration_substeps(
+    args: tuple, start: np.ndarray, goal: np.ndarray, dt: float, continuous: bool, source: str = ""
+) -> tuple[float, int]:
+    """(fastest mode [1/s], RK4 steps per sample period dt) of a closed loop; ``args`` as for
+    :func:`loop_jacobian`.
+
+    Raises ScenarioError (naming ``source`` and ``simulation.dt``) when more than MAX_SUBSTEPS
+    steps per sample would be needed.
+    """
+    from dualarm.errors import ScenarioError
+
+    rate = fastest_mode(args, start, goal, continuous)
+    n = substeps_for(rate, dt)
+    if n > MAX_SUBSTEPS:
+        raise ScenarioError(
+            source,
+            "simulation.dt",
+            f"the closed loop is too stiff to simulate: its fastest mode is {rate:.3g} 1/s, so "
+            f"RK4 needs steps of at most {STEP_RHO / rate:.3g} s, {n} per sample of {dt:g} s "
+            f"(more than {MAX_SUBSTEPS}); lower the gains K_s or give the joints rotor inertia",
+        )
+    return rate, n
