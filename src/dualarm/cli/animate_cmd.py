@@ -26,7 +26,12 @@ def animate(
         float | None, typer.Option("--duration", "-T", help="Motion time T_f [s].")
     ] = None,
     optimal: Annotated[
-        bool, typer.Option("--optimal", help="Use the closed-loop optimum (bisection) as T_f.")
+        bool,
+        typer.Option(
+            "--optimal",
+            help="Use the closed-loop optimum as T_f (bisection for cubic/quintic, the kind's "
+            "own search otherwise).",
+        ),
     ] = False,
     out: Annotated[Path, typer.Option("--out", "-o", help="GIF file to write.")] = Path(
         "motion.gif"
@@ -36,16 +41,21 @@ def animate(
         Path | None, typer.Option("--snapshot", help="Also write a still PNG of several poses.")
     ] = None,
     scenario: ScenarioOpt = "paper",
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the spline's CMA-ES.")] = 0,
     debug: DebugOpt = False,
 ) -> None:
-    """Animate both arms carrying the box along the closed-loop motion (reference as a ghost)."""
+    """Animate both arms carrying the box along the closed-loop motion (reference as a ghost).
+
+    For topp, spline and free the reference is the kind's optimised one (stretched in time to
+    --duration when given)."""
     from dualarm.model import DualArmSystem
+    from dualarm.plan.kinds import get_kind, reference_for
     from dualarm.plan.optimize import optimize as run_opt
     from dualarm.report.animation import animate as make_gif
     from dualarm.report.animation import snapshot_figure
     from dualarm.scenario import load_scenario
+    from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
-    from dualarm.trajectory import task_trajectory
 
     check_kind(trajectory)
     if (duration is None) == (not optimal):
@@ -55,10 +65,15 @@ def animate(
     if out.suffix.lower() != ".gif":
         raise DualArmError(f"--out must name a .gif file, got {out}")
     sc = load_scenario(scenario)
+    cl = ClosedLoop(sc)
     if optimal:
-        duration = run_opt(sc, trajectory, "bisect").duration
-    assert duration is not None
-    ro = run_sim(sc, task_trajectory(sc, trajectory, duration))
+        method = "bisect" if get_kind(trajectory).polynomial else None
+        ref = run_opt(sc, trajectory, method, seed=seed, closed_loop=cl).reference
+        duration = ref.duration
+    else:
+        assert duration is not None
+        ref = reference_for(sc, trajectory, duration, seed=seed, closed_loop=cl)
+    ro = run_sim(sc, ref, closed_loop=cl)
     system = DualArmSystem(sc)
     make_gif(system, ro, out, fps=fps)
     typer.echo(f"wrote {out} ({sc.name} {trajectory}, T_f = {duration:.6g} s)")

@@ -36,7 +36,14 @@ ScenarioOpt = Annotated[
 ]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")]
 KindOpt = Annotated[
-    str, typer.Option("--trajectory", "-t", help="Reference polynomial: cubic or quintic.")
+    str,
+    typer.Option(
+        "--trajectory",
+        "-t",
+        help="Trajectory kind: cubic, quintic (the paper's polynomials), topp (time-optimal "
+        "along the path, made trackable), spline (B-spline time law, CMA-ES), free (free path, "
+        "optimal control).",
+    ),
 ]
 
 
@@ -79,11 +86,15 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
-def check_kind(kind: str) -> None:
-    """Bad input (exit 2), naming the option, unless ``kind`` names a trajectory kind."""
-    from dualarm.trajectory import POLYNOMIAL_KINDS
+def check_kind(kind: str, method: str | None = None) -> None:
+    """Bad input (exit 2), naming the option, unless ``kind`` names a trajectory kind of the
+    registry (:mod:`dualarm.plan.kinds`) and ``method`` (when given) is one of its methods."""
+    from dualarm.plan.kinds import KINDS
 
-    if kind not in POLYNOMIAL_KINDS:
+    if kind not in KINDS:
+        raise DualArmError(f"--trajectory must be one of {', '.join(KINDS)}, got {kind!r}")
+    if method is not None and method not in KINDS[kind].methods:
         raise DualArmError(
-            f"--trajectory must be one of {', '.join(POLYNOMIAL_KINDS)}, got {kind!r}"
+            f"--method {method!r} is not valid for --trajectory {kind}: use one of "
+            f"{', '.join(KINDS[kind].methods)}"
         )

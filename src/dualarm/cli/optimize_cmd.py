@@ -1,4 +1,5 @@
-"""``dualarm optimize``: the shortest feasible T_f by GA, bisection or the exact formula."""
+"""``dualarm optimize``: the shortest feasible T_f of any trajectory kind (GA, bisection, the exact
+formula, or the kind's own search)."""
 
 from __future__ import annotations
 
@@ -23,63 +24,91 @@ from dualarm.errors import DualArmError
 @guarded
 def optimize(
     trajectory: KindOpt = "quintic",
-    method: Annotated[str, typer.Option("--method", "-m", help="ga, bisect or exact.")] = "ga",
+    method: Annotated[
+        str | None,
+        typer.Option(
+            "--method",
+            "-m",
+            help="cubic/quintic: ga (default), bisect or exact; topp: lp; spline: cmaes; "
+            "free: ocp. Default: the kind's own.",
+        ),
+    ] = None,
     loop: Annotated[
         str | None,
         typer.Option(
             "--loop",
-            help="closed (controller in the loop; default) or open (inverse "
-            "dynamics; the only loop of exact).",
+            help="closed (controller in the loop; default, and the only loop of topp, spline "
+            "and free) or open (inverse dynamics; the only loop of exact).",
         ),
     ] = None,
-    seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the GA and of CMA-ES.")] = 0,
+    budget: Annotated[
+        int | None,
+        typer.Option(
+            "--budget", help="spline: closed-loop rollouts the CMA-ES may spend (default 3000)."
+        ),
+    ] = None,
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19."""
-    from dualarm.plan.optimize import METHODS
-    from dualarm.plan.optimize import optimize as run_opt
+    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19.
+
+    topp, spline and free are always verified on the closed loop: their answer is feasible
+    and a 1e-5 relative time stretch faster is not. Their JSON has "coefficients": null and a
+    "details" object (the kind's own description)."""
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
 
-    check_kind(trajectory)
-    if method not in METHODS:
-        raise DualArmError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
+    check_kind(trajectory, method)
     if loop is not None and loop not in ("closed", "open"):
         raise DualArmError(f"--loop must be closed or open, got {loop!r}")
+    if budget is not None and budget < 1:
+        raise DualArmError(f"--budget must be >= 1, got {budget}")
+    options = {"budget": budget} if budget is not None else None
     sc = load_scenario(scenario)
-    if method == "ga":
-        res = _ga_with_progress(sc, trajectory, loop, seed)
-    else:
-        res = run_opt(sc, trajectory, method, loop, seed)
+    res = _with_progress(sc, trajectory, method, loop, seed, options)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(json_path, res.to_dict())
     if plots:
         _result_figures(sc, res, plots)
     typer.echo(
-        f"{sc.name} {trajectory} {method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
+        f"{sc.name} {trajectory} {res.method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
         f"[{res.evaluations} evaluations, {res.wall_time:.2f} s]"
     )
     if res.binding:
         typer.echo(f"  binding: {res.binding.describe()}")
+    d = res.details
+    if "ratio_to_bound" in d:
+        typer.echo(
+            f"  {d['ratio_to_bound']:.4f} x the time-optimal bound along the straight path "
+            f"({d['bound_duration']:.6g} s, open loop)"
+        )
+    if "free_path_bound" in d:
+        typer.echo(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
     for n in res.notes:
         typer.echo(f"  note: {n}")
     typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))
 
 
-def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> Any:
+def _with_progress(
+    sc: Any, trajectory: str, method: str | None, loop: str | None, seed: int, options: Any
+) -> Any:
+    """``optimize`` with a progress bar on a terminal (generations of the GA or the CMA-ES;
+    a pulsing bar for the searches without generations)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from dualarm.plan.kinds import get_kind
     from dualarm.plan.optimize import optimize as run_opt
 
-    total = sc.optimizer.max_generations + 1
+    label = method or get_kind(trajectory).default_method
+    total = sc.optimizer.max_generations + 1 if label == "ga" else None
     with Progress(
-        TextColumn("GA {task.description}"),
+        TextColumn(label + " {task.description}"),
         BarColumn(),
-        TextColumn("{task.completed}/{task.total} generations"),
+        TextColumn("{task.completed} generations"),
         TimeElapsedColumn(),
         transient=True,
         disable=not sys.stderr.isatty(),
@@ -93,7 +122,7 @@ def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> 
                 description=f"{sc.name} {trajectory} best {stats.best:.5g} s",
             )
 
-        return run_opt(sc, trajectory, "ga", loop, seed, callback=cb)
+        return run_opt(sc, trajectory, method, loop, seed, callback=cb, options=options)
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
@@ -105,7 +134,10 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )
     if res.history:
-        path = out / f"{prefix}ga_convergence.png"
-        convergence_figure(res.history, path, title=f"GA convergence: {sc.name} {res.trajectory}")
+        label = {"ga": "GA", "cmaes": "CMA-ES"}.get(res.method, res.method)
+        path = out / f"{prefix}{res.method}_convergence.png"
+        convergence_figure(
+            res.history, path, title=f"{label} convergence: {sc.name} {res.trajectory}"
+        )
         files.append(str(path))
     return files

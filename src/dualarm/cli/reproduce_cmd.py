@@ -12,32 +12,57 @@ from dualarm.cli.common import (
     app,
     guarded,
 )
+from dualarm.errors import DualArmError
 
 
 @app.command()
 @guarded
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out"),
-    seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the GA and CMA-ES.")] = 0,
     scenario: Annotated[
         list[str] | None,
         typer.Option("--scenario", "-s", help="Scenario(s) to run (default: paper and realistic)."),
     ] = None,
+    kinds: Annotated[
+        str,
+        typer.Option(
+            "--kinds",
+            "-k",
+            help="Comma-separated trajectory kinds, or 'all' (default: every kind whose planner "
+            "is installed). cubic/quintic: the paper's table; topp, spline, free: the table of "
+            "the fastest kinds. 'cubic,quintic' is the paper's study alone (about a third of "
+            "the time).",
+        ),
+    ] = "all",
     debug: DebugOpt = False,
 ) -> None:
     """The paper's study end to end: cubic and quintic, GA (closed loop, the paper's settings),
     bisection (closed loop) and the exact open-loop optimum, on paper and realistic; one table,
-    a summary JSON, the polynomials, the figures of the paper's Fig. 4-21 and GA convergence."""
+    a summary JSON, the polynomials, the figures of the paper's Fig. 4-21 and GA convergence.
+    Then the fastest kinds (topp, spline, free), each closed-loop verified, in a second table
+    beside the quintic, the straight-path bound and the free-path bound, with the phase plane
+    and the torques of the fastest verified motion."""
     import time
 
     from rich.console import Console
 
+    from dualarm.plan.bound import time_optimal_bound
     from dualarm.report.export import ensure_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import ClosedLoop, warm_up
-    from dualarm.study import bound_summary, run_case, study_table, write_study
+    from dualarm.study import (
+        FAST_KINDS,
+        bound_summary,
+        fast_table,
+        run_case,
+        run_fast_case,
+        study_table,
+        write_study,
+    )
     from dualarm.version import __version__
 
+    chosen = _kinds(kinds)
     names = scenario or ["paper", "realistic"]
     loaded = [load_scenario(s) for s in names]  # every scenario checked before any work
     ensure_dir(out)
@@ -45,25 +70,67 @@ def reproduce(
     t0 = time.perf_counter()
     with console.status("compiling the simulator (once per installation) ..."):
         compile_s = warm_up(loaded[0])
-    cases = []
+    cases, fast = [], []
     for sc in loaded:
         closed_loop = ClosedLoop(sc)
         with console.status(f"{sc.name}: time-optimal bound ..."):
-            bound = bound_summary(sc, closed_loop)
-        for kind in ("cubic", "quintic"):
+            b = time_optimal_bound(sc, closed_loop=closed_loop)
+            bound = bound_summary(sc, closed_loop, b)
+        for kind in (k for k in ("cubic", "quintic") if k in chosen):
             with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
                 cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
+        fast_kinds = [k for k in FAST_KINDS if k in chosen]
+        if fast_kinds:
+            with console.status(f"{sc.name}: the fastest kinds ...") as st:
+                polys = {c.kind: c.bisect for c in cases if c.scenario is sc}
+                fast.append(
+                    run_fast_case(
+                        sc,
+                        fast_kinds,
+                        seed,
+                        closed_loop=closed_loop,
+                        bound=b,
+                        bound_summary=bound,
+                        polynomials=polys,
+                        progress=lambda k, sc=sc, st=st: st.update(f"{sc.name} {k} ..."),
+                    )
+                )
     meta = {
         "compile_wall_time": compile_s,
         "seed": seed,
         "version": __version__,
         "scenarios": names,
+        "kinds": list(chosen),
         "wall_time": time.perf_counter() - t0,
     }
-    files = write_study(cases, out, meta)
-    Console(width=200).print(study_table(cases))
+    files = write_study(cases, out, meta, fast)
+    if cases:
+        Console(width=200).print(study_table(cases))
+    if fast:
+        Console(width=200).print(fast_table(fast))
     typer.echo(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
         "figures) in "
         f"{meta['wall_time']:.1f} s"
     )
+
+
+def _kinds(text: str) -> tuple[str, ...]:
+    """The kinds of ``--kinds`` in the registry's order; bad input names an unknown or
+    unavailable one."""
+    from dualarm.plan.kinds import KINDS, available_kinds, get_kind
+
+    if text.strip() == "all":
+        return available_kinds()
+    asked = [k.strip() for k in text.split(",") if k.strip()]
+    if not asked:
+        raise DualArmError("--kinds needs at least one kind (or 'all')")
+    for k in asked:
+        try:
+            kind = get_kind(k)
+        except DualArmError:
+            raise DualArmError(
+                f"--kinds: unknown kind {k!r} (kinds: {', '.join(KINDS)})"
+            ) from None
+        kind.load_planner()  # an unavailable planner is bad input now, before any work
+    return tuple(k for k in KINDS if k in asked)

@@ -16,6 +16,7 @@ from dualarm.cli.common import (
     check_kind,
     guarded,
 )
+from dualarm.errors import DualArmError
 
 
 @app.command()
@@ -32,20 +33,29 @@ def simulate(
         Path | None, typer.Option("--csv", help="Write every sample as CSV.")
     ] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the spline's CMA-ES.")] = 0,
     debug: DebugOpt = False,
 ) -> None:
-    """Simulate the closed loop (controller eq. 12 driving the plant) for one duration."""
+    """Simulate the closed loop (controller eq. 12 driving the plant) for one duration.
+
+    cubic/quintic: the polynomial of duration T. topp, spline, free: the kind's optimised,
+    closed-loop-verified reference (planned first: seconds for topp, up to a minute for
+    spline) stretched in time to T, exactly."""
     from dualarm.plan.constraints import rollout_margins
+    from dualarm.plan.kinds import reference_for
     from dualarm.report.export import rollout_csv, write_json_atomic
     from dualarm.report.summary import rollout_summary
     from dualarm.scenario import load_scenario
+    from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
-    from dualarm.trajectory import task_trajectory
 
     check_kind(trajectory)
     sc = load_scenario(scenario)
-    tr = task_trajectory(sc, trajectory, duration)
-    ro = run_sim(sc, tr, t_end=t_end)
+    if not (np.isfinite(duration) and duration > 0):
+        raise DualArmError(f"--duration must be a finite number > 0 s, got {duration}")
+    cl = ClosedLoop(sc)
+    tr = reference_for(sc, trajectory, duration, seed=seed, closed_loop=cl)
+    ro = run_sim(sc, tr, t_end=t_end, closed_loop=cl)
     m = rollout_margins(ro)
     feasible = m.feasible
     b = m.binding if m.completed else None

@@ -1,153 +1,87 @@
-"""``optimize``: the shortest feasible motion time T_f (eq. 18) under eq. 19, by GA, bisection or
-the exact open-loop formula. Units: s."""
+"""``optimize``: the shortest feasible motion time T_f (eq. 18) under eq. 19, for any trajectory
+kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds`). Units: s."""
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
-from dualarm.plan.problem import DurationProblem, Evaluation
+from dualarm.errors import DualArmError
+from dualarm.plan.kinds import get_kind
+from dualarm.plan.polynomial import METHODS, ga_options
 from dualarm.plan.result import PlanResult
-from dualarm.plan.search import bisect, exact
 from dualarm.scenario import Scenario, load_scenario
 from dualarm.sim import ClosedLoop
-from dualarm.version import __version__
 
-METHODS = ("ga", "bisect", "exact")
-
-
-def ga_options(scenario: Scenario) -> GAOptions:
-    """The scenario's [optimizer] settings as GA options (with the default adaptive feasible
-    mutation, as MATLAB's ga uses for bounded problems)."""
-    o = scenario.optimizer
-    return GAOptions(
-        population_size=o.population_size,
-        max_generations=o.max_generations,
-        elite_count=o.elite_count,
-        crossover_fraction=o.crossover_fraction,
-        function_tolerance=o.function_tolerance,
-        max_stall_generations=o.max_stall_generations,
-        crossover=o.crossover,
-    )
+__all__ = ["METHODS", "ga_options", "optimize"]
 
 
 def optimize(
     scenario: Scenario | str,
     trajectory: str = "quintic",
-    method: str = "ga",
+    method: str | None = None,
     loop: str | None = None,
     seed: int = 0,
     *,
     bounds: tuple[float, float] | None = None,
     tol: float = 1e-6,
-    callback: Callable[[GenerationStats], None] | None = None,
+    callback: Callable[[Any], None] | None = None,
     closed_loop: ClosedLoop | None = None,
+    plants: Sequence[ClosedLoop] | None = None,
+    options: Mapping[str, Any] | None = None,
 ) -> PlanResult:
-    """Shortest feasible duration of the scenario's task with a ``trajectory`` polynomial.
+    """Shortest feasible duration of the scenario's task with a ``trajectory`` kind.
 
     Parameters
     ----------
-    method : "ga" (the paper's genetic algorithm, MATLAB ga semantics), "bisect" (to ``tol``
-        seconds) or "exact" (the open-loop optimum in closed form)
-    loop : "closed" (controller in the loop; default for ga and bisect) or "open" (inverse
-        dynamics of the reference; the only loop for exact)
-    seed : seeds the GA (the plant's noise has its own seed in the scenario)
+    trajectory : a kind of :mod:`dualarm.plan.kinds`: cubic, quintic, topp, spline, free
+    method : None for the kind's own default; cubic/quintic: "ga" (default; the paper's
+        genetic algorithm, MATLAB ga semantics), "bisect" (to ``tol`` seconds) or "exact" (the
+        open-loop optimum in closed form); topp: "lp"; spline: "cmaes"; free: "ocp"
+    loop : "closed" (controller in the loop; the default, and the only loop of topp, spline
+        and free) or "open" (inverse dynamics of the reference; the only loop of exact)
+    seed : seeds the GA and the spline's CMA-ES (the plant's noise has its own seed)
     bounds : search interval [s]; default the scenario's optimizer.duration_bounds
-    callback : called after each GA generation
+    callback : called after each GA / CMA-ES generation with its statistics
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
+    plants : topp, spline and free only: the closed loops of plant variants to verify on (all
+        must share the controller's model and the task); default the scenario's own
+    options : the kind's own settings, e.g. ``{"budget": 500}`` for spline (see each kind's
+        planner in :mod:`dualarm.plan.kinds`); unknown keys are bad input
 
     Raises
     ------
+    DualArmError : unknown kind, a method or loop the kind does not have, bad bounds;
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
     """
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
-    if method not in METHODS:
-        raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    kind = get_kind(trajectory)
+    method = kind.check_method(method)
     if loop is None:
-        loop = "open" if method == "exact" else "closed"
-    if method == "exact" and loop != "open":
+        loop = "open" if method == "exact" else kind.loops[0]
+    if loop not in kind.loops:
         raise DualArmError(
-            "the exact method is the open-loop optimum: use loop 'open', or "
-            "'bisect' for the exact closed-loop answer"
+            f"loop {loop!r} is not one of the {kind.name} kind's loops ({', '.join(kind.loops)})"
         )
     lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
-    problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
-    t_start = time.perf_counter()
-    notes: tuple[str, ...] = ()
-    history: tuple[GenerationStats, ...] = ()
-    if method == "exact":
-        res = exact(problem)
-        if not (lo <= res.duration <= hi):
-            raise InfeasibleError(
-                f"the exact open-loop optimum {res.duration:.6g} s lies outside "
-                f"the bounds [{lo:g}, {hi:g}] s"
-            )
-        ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
-    elif method == "bisect":
-        res = bisect(problem, (lo, hi), tol)
-        ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
-    else:
-        ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
-    wall = time.perf_counter() - t_start
-    m = ev.margins
-    return PlanResult(
-        scenario=sc.name,
-        trajectory=trajectory,
-        method=method,
-        loop=loop,
-        seed=seed if method == "ga" else None,
-        duration=ev.duration,
-        feasible=ev.feasible,
-        reference=problem.trajectory(ev.duration),
-        binding=m.binding if m.completed else None,
-        margins=m.by_kind,
-        evaluations=evaluations,
-        wall_time=wall,
-        version=__version__,
-        history=history,
-        notes=notes,
-    )
-
-
-def _run_ga(
-    problem: DurationProblem,
-    lo: float,
-    hi: float,
-    seed: int,
-    callback: Callable[[GenerationStats], None] | None,
-) -> tuple[Evaluation, int, tuple[GenerationStats, ...], tuple[str, ...]]:
-    cache: dict[float, Evaluation] = {}
-
-    def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        evs = problem.evaluate(X[:, 0])
-        for e in evs:
-            cache[e.duration] = e
-        return X[:, 0].copy(), np.array([e.violation for e in evs])
-
-    res = ga_minimize(
-        evaluate,
-        np.array([lo]),
-        np.array([hi]),
-        ga_options(problem.scenario),
-        seed=seed,
+    if closed_loop is not None and closed_loop.scenario is not sc:
+        raise DualArmError("closed_loop was built for another scenario")
+    planner = kind.load_planner()
+    return planner(
+        sc,
+        kind.name,
+        method,
+        loop,
+        seed,
+        bounds=(float(lo), float(hi)),
+        tol=tol,
         callback=callback,
+        closed_loop=closed_loop,
+        plants=plants,
+        options=options,
     )
-    best = float(res.x[0])
-    if not res.feasible:
-        e = cache.get(best) or problem.evaluate([best])[0]
-        why = e.margins.reason or f"binding: {e.margins.binding.describe()}"
-        raise InfeasibleError(
-            f"the GA found no feasible duration in [{lo:g}, {hi:g}] s for the "
-            f"{problem.kind} ({problem.loop} loop); best candidate "
-            f"{best:.6g} s: {why}"
-        )
-    ev = cache.get(best) or problem.evaluate([best])[0]
-    notes = (f"GA stopped after {res.generations} generations ({res.stop_reason})",)
-    return ev, res.evaluations, res.history, notes

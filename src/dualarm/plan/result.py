@@ -1,10 +1,20 @@
-"""The result of a planning run (DESIGN.md §6 is its JSON form)."""
+"""The result of a planning run (DESIGN.md §6 is its JSON form).
+
+For the paper's polynomials (cubic, quintic) ``coefficients`` are the polynomial's, in powers of
+(t - t0). The other kinds (topp, spline, free) are piecewise polynomials: their JSON keeps the
+key ``coefficients`` with the value null (consumers of §6 read a polynomial or nothing) and adds
+``details``, the kind's own description (e.g. the spline's control points, topp's ṡ² spline,
+the learned margins and the final time stretch). The JSON of cubic/quintic is unchanged (no
+``details`` key). The reference itself, whatever its kind, is ``PlanResult.reference``.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from dualarm.errors import DualArmError
 from dualarm.plan.constraints import Binding
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -34,14 +44,19 @@ class PlanResult:
     version: str
     history: tuple[Any, ...] = field(default=(), repr=False)
     notes: tuple[str, ...] = ()
+    details: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
-    def coefficients(self) -> dict[str, list[float]]:
+    def coefficients(self) -> dict[str, list[float]] | None:
+        """Per coordinate the polynomial's coefficients; None for a piecewise reference."""
+        if len(self.reference.coefs) != 1:
+            return None
         c = self.reference.coefficients
         return {"x": c[0].tolist(), "y": c[1].tolist(), "theta": c[2].tolist()}
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document of DESIGN.md §6 (plus ``notes`` and the GA ``history``)."""
+        """The JSON document of DESIGN.md §6 (plus ``notes``, the GA or CMA-ES ``history`` and,
+        for kinds other than the polynomials, ``details``)."""
         d: dict[str, Any] = {
             "scenario": self.scenario,
             "trajectory": self.trajectory,
@@ -69,10 +84,19 @@ class PlanResult:
                 }
                 for h in self.history
             ]
+        if self.details:
+            d["details"] = self.details
         return d
 
     def polynomial_text(self) -> str:
-        """The reference as the paper prints it, e.g. ``x = 0.54 + 0.4440 t^3 - ...``."""
+        """The reference as the paper prints it, e.g. ``x = 0.54 + 0.4440 t^3 - ...``; for a
+        piecewise reference one line saying so."""
+        ref = self.reference
+        if len(ref.coefs) != 1:
+            return (
+                f"{self.trajectory}: piecewise polynomial reference, {len(ref.coefs)} pieces of "
+                f"degree {ref.coefs.shape[-1] - 1} over {ref.duration:.6g} s"
+            )
         lines = []
         for name, coefs in zip(("x", "y", "theta"), self.reference.coefficients, strict=True):
             terms = []
@@ -88,3 +112,56 @@ class PlanResult:
                     terms.append(("- " if a < 0 else "+ ") + body)
             lines.append(f"{name} = {' '.join(terms) if terms else '0'}")
         return "\n".join(lines)
+
+
+def verified_result(
+    scenario: str,
+    kind: str,
+    method: str,
+    seed: int | None,
+    evaluation: Any,
+    reference: Trajectory,
+    evaluations: int,
+    wall_time: float,
+    *,
+    notes: tuple[str, ...] = (),
+    details: dict[str, Any] | None = None,
+    history: tuple[Any, ...] = (),
+) -> PlanResult:
+    """The result of a closed-loop-verified kind (topp, spline, free) from its final
+    ``evaluation`` (duration [s] and margins, the worst over the plants)."""
+    from dualarm.version import __version__
+
+    m = evaluation.margins
+    return PlanResult(
+        scenario=scenario,
+        trajectory=kind,
+        method=method,
+        loop="closed",
+        seed=seed,
+        duration=float(evaluation.duration),
+        feasible=bool(evaluation.feasible),
+        reference=reference,
+        binding=m.binding if m.completed else None,
+        margins=m.by_kind,
+        evaluations=int(evaluations),
+        wall_time=float(wall_time),
+        version=__version__,
+        history=history,
+        notes=tuple(notes),
+        details=dict(details or {}),
+    )
+
+
+def check_options(
+    options: Mapping[str, Any] | None, allowed: tuple[str, ...], kind: str
+) -> dict[str, Any]:
+    """A kind's planner options as a dict; DualArmError naming any key it does not know."""
+    opts = dict(options or {})
+    unknown = sorted(set(opts) - set(allowed))
+    if unknown:
+        raise DualArmError(
+            f"unknown option(s) {', '.join(unknown)} for the {kind} kind "
+            f"(it takes: {', '.join(allowed) or 'none'})"
+        )
+    return opts

@@ -24,7 +24,7 @@ def rollout_summary(
     binding: Mapping[str, Any] | None,
 ) -> dict[str, Any]:
     """The JSON of ``dualarm simulate --json``: verdict, margins (eq. 19), binding constraint,
-    polynomial coefficients, largest tracking error [m, m, rad] and torque [N m], grasp forces.
+    polynomial coefficients (null for a piecewise reference: topp, spline, free), largest tracking error [m, m, rad] and torque [N m], grasp forces.
     """
     ro = rollout
     return {
@@ -36,7 +36,9 @@ def rollout_summary(
         "status": ro.status,
         "coefficients": dict(
             zip(("x", "y", "theta"), ro.trajectory.coefficients.tolist(), strict=True)
-        ),
+        )
+        if len(ro.trajectory.coefs) == 1
+        else None,
         "binding": dict(binding) if binding else None,
         "margins": dict(margins),
         "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist(),

@@ -1,15 +1,29 @@
 """Studies: many plans computed and written together. ``paper`` is the paper's study
-(``dualarm reproduce``): its cases and their outputs."""
+(``dualarm reproduce``): its cases and their outputs; ``fastest`` its second part, the
+closed-loop-verified fastest kinds (topp, spline, free)."""
 
-from dualarm.study.outputs import markdown_table, study_rows, study_table, write_study
+from dualarm.study.fastest import FAST_KINDS, FastCase, run_fast_case
+from dualarm.study.outputs import (
+    fast_rows,
+    fast_table,
+    markdown_table,
+    study_rows,
+    study_table,
+    write_study,
+)
 from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, run_case
 
 __all__ = [
+    "FAST_KINDS",
     "PAPER_TF",
+    "FastCase",
     "StudyCase",
     "bound_summary",
+    "fast_rows",
+    "fast_table",
     "markdown_table",
     "run_case",
+    "run_fast_case",
     "study_rows",
     "study_table",
     "write_study",

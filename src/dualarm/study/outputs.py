@@ -1,6 +1,8 @@
-"""Outputs of the paper's study (``dualarm reproduce``): the table, summary JSON, polynomials,
-figures, from the computed :class:`~dualarm.study.paper.StudyCase` list (the drawing itself is
-``report/``'s). Every file is written atomically."""
+"""Outputs of the paper's study (``dualarm reproduce``): the tables, summary JSON, polynomials,
+figures, from the computed :class:`~dualarm.study.paper.StudyCase` list (the paper's cubic and
+quintic) and :class:`~dualarm.study.fastest.FastCase` list (the fastest kinds: a second table,
+the phase plane and the torques of the fastest verified motion); the drawing itself is
+``report/``'s. Every file is written atomically."""
 
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ from rich.table import Table
 
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
+from dualarm.report.phase import phase_plane_figure, torque_limits_figure
+from dualarm.study.fastest import FastCase
 from dualarm.study.paper import PAPER_TF, StudyCase
 
 
@@ -44,9 +48,38 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
     return rows
 
 
-def study_table(cases: list[StudyCase]) -> Table:
-    rows = study_rows(cases)
-    table = Table(title="Minimum motion time T_f (eq. 18) under eq. 19", show_lines=False)
+def fast_rows(cases: list[FastCase]) -> list[dict[str, str]]:
+    """The second table (the fastest kinds) as plain strings, one dict per scenario and kind."""
+    rows = []
+    for c in cases:
+        Tb = float(c.bound["duration"])
+        free = c.free_path_bound
+        for kind, r in c.results.items():
+            b = r.binding
+            rows.append(
+                {
+                    "scenario": c.scenario.name,
+                    "trajectory": kind,
+                    "method": r.method,
+                    "T_f closed loop [s]": f"{r.duration:.5f}",
+                    "x straight-path bound": f"{r.duration / Tb:.4f}",
+                    "x quintic": f"{r.duration / c.quintic.duration:.4f}",
+                    "quintic (closed) [s]": f"{c.quintic.duration:.5f}",
+                    "straight-path bound [s]": f"{Tb:.5f}",
+                    "free-path bound [s]": "-" if free is None else f"{free:.5f}",
+                    "wall [s]": f"{r.wall_time:.2f}",
+                    "binding (closed)": (
+                        f"τ arm {b.arm} joint {b.joint} at {b.time:.3f} s"
+                        if b and b.kind == "torque"
+                        else (b.describe() if b else "-")
+                    ),
+                }
+            )
+    return rows
+
+
+def _table(rows: list[dict[str, str]], title: str) -> Table:
+    table = Table(title=title, show_lines=False)
     for col in rows[0]:
         table.add_column(col, justify="left" if col in ("scenario", "trajectory") else "right")
     for r in rows:
@@ -54,46 +87,116 @@ def study_table(cases: list[StudyCase]) -> Table:
     return table
 
 
-def markdown_table(cases: list[StudyCase]) -> str:
-    rows = study_rows(cases)
+def study_table(cases: list[StudyCase]) -> Table:
+    return _table(study_rows(cases), "Minimum motion time T_f (eq. 18) under eq. 19")
+
+
+def fast_table(cases: list[FastCase]) -> Table:
+    return _table(
+        fast_rows(cases),
+        "The fastest motion the controller executes within every limit (closed-loop verified)",
+    )
+
+
+def _markdown(rows: list[dict[str, str]]) -> str:
     cols = list(rows[0])
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
     lines += ["| " + " | ".join(r[c] for c in cols) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 
-def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any]) -> list[Path]:
-    """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir."""
+def markdown_table(cases: list[StudyCase]) -> str:
+    return _markdown(study_rows(cases))
+
+
+def _fast_figures(c: FastCase, out: Path) -> list[Path]:
+    """The phase plane, the torques of the fastest verified motion, the CMA-ES convergence."""
+    name = c.scenario.name
+    paths = [
+        Path(
+            phase_plane_figure(
+                c.phase,
+                out / f"{name}_phase_plane.png",
+                title=f"{name}: phase plane along the straight path (closed-loop optima)",
+            )
+        )
+    ]
+    k = c.fastest
+    r = c.results[k]
+    paths.append(
+        Path(
+            torque_limits_figure(
+                c.rollouts[k],
+                out / f"{name}_fastest_torques.png",
+                title=f"{name}: the fastest verified motion ({k}, $T_f$ = {r.duration:.4g} s), "
+                "controller torques vs limits",
+                binding=r.binding.to_dict() if r.binding else None,
+            )
+        )
+    )
+    for kind, res in c.results.items():
+        if res.history:
+            p = out / f"{name}_{kind}_{res.method}_convergence.png"
+            convergence_figure(res.history, p, title=f"{res.method} convergence: {name} {kind}")
+            paths.append(p)
+    return paths
+
+
+def write_study(
+    cases: list[StudyCase],
+    out_dir: str | Path,
+    meta: dict[str, Any],
+    fast: list[FastCase] | None = None,
+) -> list[Path]:
+    """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir
+    (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``)."""
     out = ensure_dir(out_dir)
+    fast = fast or []
     written: list[Path] = []
     poly = []
     for c in cases:
-        tag = f"{c.scenario.name}_{c.kind}"
+        written += _case_figures(c, out)
         poly.append(
             f"# {c.scenario.name}, {c.kind}, GA (closed loop), T_f = {c.ga.duration:.6g} s\n"
             f"{c.ga.polynomial_text()}\n"
         )
-        b = c.ga.binding
+    for f in fast:
+        written += _fast_figures(f, out)
+    md = []
+    if cases:
+        md.append(markdown_table(cases))
+        written.append(write_text_atomic(out / "polynomials.txt", "\n".join(poly)))
+    if fast:
+        md.append("## The fastest kinds, closed-loop verified\n\n" + _markdown(fast_rows(fast)))
+    written.append(write_text_atomic(out / "summary.md", "\n".join(md)))
+    doc: dict[str, Any] = {**meta, "cases": [c.summary() for c in cases]}
+    if fast:
+        doc["fastest"] = [f.summary() for f in fast]
+    written.append(write_json_atomic(out / "summary.json", doc))
+    return written
+
+
+def _case_figures(c: StudyCase, out: Path) -> list[Path]:
+    """The GA optimum's rollout figures, its convergence and the open-vs-closed comparison."""
+    tag = f"{c.scenario.name}_{c.kind}"
+    b = c.ga.binding
+    written = [
+        Path(f)
         for f in rollout_figures(
             c.ga_rollout, str(out), prefix=f"{tag}_", binding=b.to_dict() if b else None
-        ):
-            written.append(Path(f))
-        p = out / f"{tag}_ga_convergence.png"
-        convergence_figure(c.ga.history, p, title=f"GA convergence: {c.scenario.name} {c.kind}")
-        written.append(p)
-        p = out / f"{tag}_open_vs_closed.png"
-        comparison_figure(
-            {
-                f"open loop: inverse dynamics at T_f = {c.exact.duration:.4f} s": c.open_plan_torque,
-                "closed loop executing it": c.open_plan_closed_rollout,
-            },
-            p,
-            title=f"{c.scenario.name} {c.kind}: the open-loop optimum executed by the controller",
         )
-        written.append(p)
-    written.append(write_text_atomic(out / "polynomials.txt", "\n".join(poly)))
-    written.append(write_text_atomic(out / "summary.md", markdown_table(cases)))
-    written.append(
-        write_json_atomic(out / "summary.json", {**meta, "cases": [c.summary() for c in cases]})
+    ]
+    p = out / f"{tag}_ga_convergence.png"
+    convergence_figure(c.ga.history, p, title=f"GA convergence: {c.scenario.name} {c.kind}")
+    written.append(p)
+    p = out / f"{tag}_open_vs_closed.png"
+    comparison_figure(
+        {
+            f"open loop: inverse dynamics at T_f = {c.exact.duration:.4f} s": c.open_plan_torque,
+            "closed loop executing it": c.open_plan_closed_rollout,
+        },
+        p,
+        title=f"{c.scenario.name} {c.kind}: the open-loop optimum executed by the controller",
     )
+    written.append(p)
     return written

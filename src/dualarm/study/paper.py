@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.plan.bound import closed_loop_check, time_optimal_bound
+from dualarm.plan.bound import TimeOptimalBound, closed_loop_check, time_optimal_bound
 from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.ga import GenerationStats
 from dualarm.plan.optimize import optimize
@@ -73,10 +73,12 @@ class StudyCase:
         }
 
 
-def bound_summary(sc: Scenario, closed_loop: ClosedLoop) -> dict[str, Any]:
-    """The toppra bound of the scenario's path (the same for both kinds) with its closed-loop
-    check, as the summary JSON carries it."""
-    b = time_optimal_bound(sc, closed_loop=closed_loop)
+def bound_summary(
+    sc: Scenario, closed_loop: ClosedLoop, bound: TimeOptimalBound | None = None
+) -> dict[str, Any]:
+    """The toppra bound of the scenario's path (the same for every kind) with its closed-loop
+    check, as the summary JSON carries it (``bound``: when the caller computed it)."""
+    b = bound if bound is not None else time_optimal_bound(sc, closed_loop=closed_loop)
     return {**b.to_dict(), "closed_loop": closed_loop_check(sc, b, closed_loop=closed_loop)}
 
 

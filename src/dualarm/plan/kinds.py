@@ -1,0 +1,150 @@
+"""The registry of trajectory kinds: every place that accepts ``--trajectory`` reads it here.
+
+One :class:`Kind` per name of DESIGN.md §5: its methods and default method, how it plans
+(``optimize``) and how it builds a reference for a given duration (``simulate -T``, ``animate
+-T``). Planners are named as ``module:function`` and imported on first use, so that a kind
+whose module is heavy, or absent, costs nothing until asked for.
+
+| kind | methods (default first) | what |
+|---|---|---|
+| cubic, quintic | ga, bisect, exact | the paper's polynomials (eq. 14-17), :mod:`dualarm.plan.polynomial` |
+| topp | lp | time-optimal along the path, smoothed and made trackable, :mod:`dualarm.plan.topp` |
+| spline | cmaes | a B-spline time law s(t) searched by CMA-ES on the closed loop, :mod:`dualarm.plan.spline` |
+| free | ocp | the path itself free: optimal control, :mod:`dualarm.plan.free_kind` |
+
+A reference *for a given duration* T is the kind's shape time-scaled to T: the polynomial of
+duration T for cubic/quintic; for topp, spline and free the optimised (closed-loop-verified)
+reference stretched in time to T (exact for a piecewise polynomial: the spline's time law
+s(t/T) keeps its optimised control points), so ``simulate -t topp -T T`` first plans.
+
+Every planner returns a :class:`~dualarm.plan.result.PlanResult` and takes
+``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants)``;
+``plants`` (closed loops of plant variants sharing the controller's model) is accepted by the
+closed-loop-verified kinds topp, spline and free.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from dualarm.errors import DualArmError
+from dualarm.scenario import Scenario
+from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory, task_trajectory
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
+    first is the default where the method does not decide), the planner as ``module:function``
+    and ``requires``, a module that must exist for the planner to work (None: always)."""
+
+    name: str
+    methods: tuple[str, ...]
+    summary: str
+    planner: str
+    loops: tuple[str, ...] = ("closed",)
+    requires: str | None = None
+    seeded: bool = False
+    polynomial: bool = False
+    label: str = ""
+
+    @property
+    def default_method(self) -> str:
+        return self.methods[0]
+
+    @property
+    def available(self) -> bool:
+        """Whether the planner's modules are installed (``free`` comes with its own module)."""
+        mod = self.requires or self.planner.split(":")[0]
+        return importlib.util.find_spec(mod) is not None
+
+    def check_method(self, method: str | None) -> str:
+        """``method`` (None: the default) when this kind has it; DualArmError naming both."""
+        m = self.default_method if method is None else method
+        if m not in self.methods:
+            raise DualArmError(
+                f"method {m!r} is not one of the {self.name} kind's methods "
+                f"({', '.join(self.methods)})"
+            )
+        return m
+
+    def load_planner(self) -> Callable[..., Any]:
+        if self.requires is not None and importlib.util.find_spec(self.requires) is None:
+            raise DualArmError(
+                f"the {self.label or self.name + ' planner'} is not available (module "
+                f"{self.requires} is missing), so --trajectory {self.name} cannot run"
+            )
+        module, func = self.planner.split(":")
+        return getattr(importlib.import_module(module), func)
+
+
+_POLY = "dualarm.plan.polynomial:plan_polynomial"
+KINDS: dict[str, Kind] = {
+    "cubic": Kind(
+        "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
+        loops=("closed", "open"), seeded=True, polynomial=True,
+    ),
+    "quintic": Kind(
+        "quintic", ("ga", "bisect", "exact"), "the paper's quintic (eq. 16-17)", _POLY,
+        loops=("closed", "open"), seeded=True, polynomial=True,
+    ),
+    "topp": Kind(
+        "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
+        "from the closed loop", "dualarm.plan.topp:plan_topp",
+    ),
+    "spline": Kind(
+        "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
+        "closed loop", "dualarm.plan.spline:plan_spline", seeded=True,
+    ),
+    "free": Kind(
+        "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "
+        "closed loop", "dualarm.plan.free_kind:plan_free", requires="dualarm.plan.free_path",
+        label="free-path planner",
+    ),
+}  # fmt: skip
+"""Every trajectory kind, by name (DESIGN.md §5)."""
+
+
+def kind_names() -> tuple[str, ...]:
+    return tuple(KINDS)
+
+
+def get_kind(name: str) -> Kind:
+    """The kind called ``name``; DualArmError (bad input) naming the known ones."""
+    try:
+        return KINDS[name]
+    except (KeyError, TypeError):
+        raise DualArmError(
+            f"trajectory kind must be one of {', '.join(KINDS)}, got {name!r}"
+        ) from None
+
+
+def available_kinds() -> tuple[str, ...]:
+    """The kinds whose planner can run here."""
+    return tuple(k for k, v in KINDS.items() if v.available)
+
+
+def reference_for(
+    scenario: Scenario,
+    kind: str,
+    duration: float,
+    *,
+    seed: int = 0,
+    closed_loop: ClosedLoop | None = None,
+) -> Trajectory:
+    """The ``kind``'s reference lasting ``duration`` [s] (see the module docstring: for topp,
+    spline and free the optimised one, stretched in time)."""
+    from dualarm.trajectory.timelaw import time_scaled
+
+    k = get_kind(kind)
+    if k.polynomial:
+        return task_trajectory(scenario, kind, duration)
+    from dualarm.plan.optimize import optimize
+
+    res = optimize(scenario, kind, seed=seed, closed_loop=closed_loop)
+    return time_scaled(res.reference, duration)
