@@ -245,7 +245,17 @@ def test_reproduce_is_deterministic(tmp_path):
     for name in ("a", "b"):
         r = runner.invoke(
             app,
-            ["reproduce", "--seed", "0", "--scenario", "realistic", "--out", str(tmp_path / name)],
+            [
+                "reproduce",
+                "--seed",
+                "0",
+                "--scenario",
+                "realistic",
+                "--kinds",
+                "cubic,quintic,topp",  # the paper's table and one row of the fastest kinds
+                "--out",
+                str(tmp_path / name),
+            ],
         )
         assert r.exit_code == 0, r.output
         docs.append(json.loads((tmp_path / name / "summary.json").read_text()))

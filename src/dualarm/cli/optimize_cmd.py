@@ -87,7 +87,9 @@ def optimize(
             f"({d['bound_duration']:.6g} s, open loop)"
         )
     if "free_path_bound" in d:
-        typer.echo(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
+        typer.echo(
+            f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s"
+        )
     for n in res.notes:
         typer.echo(f"  note: {n}")
     typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))

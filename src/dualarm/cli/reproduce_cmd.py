@@ -129,8 +129,6 @@ def _kinds(text: str) -> tuple[str, ...]:
         try:
             kind = get_kind(k)
         except DualArmError:
-            raise DualArmError(
-                f"--kinds: unknown kind {k!r} (kinds: {', '.join(KINDS)})"
-            ) from None
+            raise DualArmError(f"--kinds: unknown kind {k!r} (kinds: {', '.join(KINDS)})") from None
         kind.load_planner()  # an unavailable planner is bad input now, before any work
     return tuple(k for k in KINDS if k in asked)

@@ -93,13 +93,14 @@ def worst_margins(margins: Sequence[Margins]) -> Margins:
 class FeedbackRun:
     """One plant executing a reference: sample times t (N,) [s], the reference z_ref (N, 3),
     the controller's torque tau (N, 6) and its feedback part u = tau - tau_ff (N, 6) [N m];
-    ``status`` 0 when the rollout completed."""
+    ``status`` 0 when the rollout completed; ``feasible`` when it also met eq. 19."""
 
     t: np.ndarray
     z_ref: np.ndarray
     tau: np.ndarray
     u: np.ndarray
     status: int
+    feasible: bool
 
 
 def feedback_runs(trajectory: Trajectory, loops: Sequence[ClosedLoop]) -> list[FeedbackRun]:
@@ -115,7 +116,9 @@ def feedback_runs(trajectory: Trajectory, loops: Sequence[ClosedLoop]) -> list[F
         z, zd, zdd = tr.evaluate(t)
         _, _, tau_ff = loops[0].inverse_dynamics(z, zd, zdd)
         tau = rec["tau"][0, :n]
-        runs.append(FeedbackRun(t, z, tau, tau - tau_ff, int(bm.status[0])))
+        st = int(bm.status[0])
+        ok = st == 0 and bool(np.all(bm.margin[0] >= 0.0))
+        runs.append(FeedbackRun(t, z, tau, tau - tau_ff, st, ok))
     return runs
 
 

@@ -19,7 +19,8 @@ controller can track. Bounds that vary along s (``upper``, ``lower``: (M, 6)) ca
 learned from the closed loop (:mod:`dualarm.plan.topp`).
 
 The LP's answer is converted to a reference by :func:`~dualarm.trajectory.timelaw.hermite_time_law`
-on the same grid; its duration is Σ 2 Δs / (ṡ_m + ṡ_{m+1}), exactly that reference's.
+on the same grid, each segment lasting ∫ ds / √x (Gauss-Legendre); the profile's duration is
+their sum, exactly that reference's.
 Units: s, N m, rad/s.
 """
 
@@ -79,14 +80,36 @@ class PhaseProfile:
         return 0.5 * self._spline(1)
 
     @property
+    def segment_durations(self) -> np.ndarray:
+        """(M-1,) Δt = ∫ ds / √x(s) over each grid segment [s], by 4-point Gauss-Legendre; on
+        a segment ending at a rest point (x = 0 there, x ≈ x' (s - s_r)) in the variable u with
+        s = s_r ± u², where the integrand 2u / √x is smooth."""
+        from scipy.interpolate import BSpline
+
+        spline = BSpline(self.knots, self.coefficients, DEGREE)
+        s, sd = self.s, self.sd
+        ds = np.diff(s)
+        g, w = np.polynomial.legendre.leggauss(4)
+        nodes = 0.5 * (s[:-1] + s[1:])[:, None] + 0.5 * ds[:, None] * g
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = 0.5 * ds * (spline(nodes) ** -0.5 @ w)
+            for k, rest, sign in ((0, s[0], 1.0), (len(ds) - 1, s[-1], -1.0)):
+                if (sd[k] if sign > 0 else sd[k + 1]) == 0.0:
+                    r = np.sqrt(ds[k])
+                    u = 0.5 * r * (1.0 + g)
+                    h[k] = 0.5 * r * ((2.0 * u / np.sqrt(spline(rest + sign * u**2))) @ w)
+        bad = ~(np.isfinite(h) & (h > 0))
+        h[bad] = (2.0 * ds / (sd[:-1] + sd[1:]))[bad]  # constant-acceleration rule
+        return h
+
+    @property
     def duration(self) -> float:
-        sd = self.sd
-        return float(np.sum(2.0 * np.diff(self.s) / (sd[:-1] + sd[1:])))
+        return float(np.sum(self.segment_durations))
 
     def reference(self, start: np.ndarray, goal: np.ndarray, kind: str = "topp") -> Trajectory:
         """z(t) along the straight path from ``start`` to ``goal``: quintic pieces per grid
-        segment through (s, ṡ, s̈) (continuous acceleration)."""
-        breaks, coefs = hermite_time_law(self.s, self.sd, self.sdd)
+        segment through (s, ṡ, s̈) (continuous acceleration), lasting the segment durations."""
+        breaks, coefs = hermite_time_law(self.s, self.sd, self.sdd, self.segment_durations)
         return along_path(kind, start, goal, breaks, coefs)
 
     def to_dict(self) -> dict[str, object]:

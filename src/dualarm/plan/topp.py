@@ -16,7 +16,8 @@ bang-bang path acceleration and its torques riding the limits make the closed lo
    -τmax - L + σ <= τ_ff <= τmax - U - σ, σ = ``SAFETY`` τmax; then re-plan. The first plan's
    feedback (at nominal limits, the most aggressive) is replaced by the second's; from then on
    the margins only grow (running maximum over the iterations), so the iteration settles.
-3. **Tighten.** The last plan is stretched in time by the closed-loop bisection of
+3. **Tighten.** The shortest plan the closed loop already executed within every limit (the
+   last plan when none did) is stretched in time by the closed-loop bisection of
    :func:`~dualarm.plan.executable.tighten`: feasible on every plant by eq. 19, and 1e-5
    relative faster is not. The margins only bring it close; the closed loop decides.
 
@@ -48,6 +49,7 @@ from dualarm.plan.problem import is_rest_to_rest
 from dualarm.plan.result import PlanResult, check_options, verified_result
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory
 
 WINDOW = 11
 """Grid points of the running max/min of the feedback along s (±0.005 of the path)."""
@@ -62,8 +64,8 @@ class ToppPlan:
     """A closed-loop-verified ``topp`` reference and how it was found.
 
     ``bound_duration``: toppra's time-optimal duration along the path (open loop);
-    ``open_duration``: the smooth profile's at nominal limits; ``planned_duration``: the last
-    plan's with learned margins, before the final ``stretch``; ``profile``: that plan's ṡ²(s);
+    ``open_duration``: the smooth profile's at nominal limits; ``planned_duration``: the
+    tightened plan's, before the final ``stretch``; ``profile``: that plan's ṡ²(s);
     ``history``: per plan its duration and the closed loop's peak |τ|/τmax per joint.
     """
 
@@ -169,14 +171,20 @@ def topp_plan(
     lp = PathLP(loops[0], grid, intervals, weights=w)
     U = L = np.zeros((len(lp_s), 6))
     history: list[dict[str, Any]] = []
-    prof = tr = None
+    plans: list[tuple[PhaseProfile, Trajectory, bool]] = []
     for it in range(int(iterations) + 1):
         sig = 0.0 if it == 0 else float(safety)
         prof = lp.solve(tmax - U - sig * tmax, -tmax - L + sig * tmax)
         tr = prof.reference(start, goal)
         runs = feedback_runs(tr, loops)
+        feasible = all(r.feasible for r in runs)
+        plans.append((prof, tr, feasible))
         history.append(
-            {"duration": tr.duration, "peak_torque_ratio": peak_ratio(runs, tmax).tolist()}
+            {
+                "duration": tr.duration,
+                "feasible": feasible,
+                "peak_torque_ratio": peak_ratio(runs, tmax).tolist(),
+            }
         )
         if it == int(iterations):
             break
@@ -185,7 +193,9 @@ def topp_plan(
             U, L = Un, Ln
         else:
             U, L = np.maximum(U, Un), np.minimum(L, Ln)
-    assert prof is not None and tr is not None
+    # the shortest plan the closed loop already executes, else the last one, is tightened
+    ok = [p for p in plans if p[2]]
+    prof, tr, _ = min(ok, key=lambda p: p[1].duration) if ok else plans[-1]
     final = tighten(tr, loops, "topp")
     return ToppPlan(
         final,

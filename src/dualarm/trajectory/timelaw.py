@@ -6,9 +6,10 @@ laws are built here:
 
 - :func:`hermite_time_law`: from samples of s, ṡ, s̈ on a grid of s, one quintic per segment
   matching (s, ṡ, s̈) at both ends, so s(t) is C² (continuous acceleration). The segment
-  durations come from the constant-acceleration rule Δt = 2 Δs / (ṡ_k + ṡ_{k+1}), exact where
-  ṡ² is linear in s; the ``topp`` kind samples its smooth ṡ²(s) profile on 1001 points. It
-  starts and ends at rest (ṡ = 0) with the path acceleration the samples give there.
+  durations are given (the ``topp`` kind integrates Δt = ∫ ds / ṡ of its smooth ṡ²(s) profile
+  on 1001 points) or come from the constant-acceleration rule Δt = 2 Δs / (ṡ_k + ṡ_{k+1}),
+  exact where ṡ² is linear in s. It starts and ends at rest (ṡ = 0) with the path
+  acceleration the samples give there.
 - :func:`spline_time_law`: s(u), u = t / T, a clamped B-spline of degree 5 whose first and last
   three control points are 0 and 1 (so s, s' and s'' vanish at both ends) and whose interior
   control points are free; converted to its polynomial pieces (the ``spline`` kind).
@@ -62,18 +63,21 @@ def time_scaled(trajectory: Trajectory, duration: float) -> Trajectory:
 
 
 def hermite_time_law(
-    s: np.ndarray, sd: np.ndarray, sdd: np.ndarray
+    s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, h: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Quintic pieces of s(t) through (s_k, ṡ_k, s̈_k): (breaks (P+1,) [s], coefs (P, 6)).
 
     ``s`` increasing from 0; ``sd`` >= 0 and positive inside (a zero ṡ on both ends of a
-    segment would take forever).
+    segment would take forever); ``h`` (P,) the segment durations [s] when known more exactly
+    than the constant-acceleration rule 2 Δs / (ṡ_k + ṡ_{k+1}) (the default).
     """
     s, sd, sdd = (np.asarray(a, dtype=float) for a in (s, sd, sdd))
     den = sd[:-1] + sd[1:]
     if np.any(np.diff(s) <= 0) or np.any(den <= 0) or np.any(sd < 0):
         raise SimulationError("a time law needs increasing s and ṡ > 0 inside the path")
-    h = 2.0 * np.diff(s) / den
+    h = 2.0 * np.diff(s) / den if h is None else np.asarray(h, dtype=float)
+    if h.shape != (len(s) - 1,) or not np.all(np.isfinite(h) & (h > 0)):
+        raise SimulationError("segment durations must be finite and > 0, one per segment")
     c0, c1, c2 = s[:-1], sd[:-1], 0.5 * sdd[:-1]
     d = s[1:] - (c0 + c1 * h + c2 * h**2)  # what the cubic part must still cover
     dv = sd[1:] - (c1 + 2.0 * c2 * h)
