@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -47,19 +47,10 @@ def reproduce(
 
     from rich.console import Console
 
-    from dualarm.plan.bound import time_optimal_bound
     from dualarm.report.export import ensure_dir
     from dualarm.scenario import load_scenario
-    from dualarm.sim import ClosedLoop, warm_up
-    from dualarm.study import (
-        FAST_KINDS,
-        bound_summary,
-        fast_table,
-        run_case,
-        run_fast_case,
-        study_table,
-        write_study,
-    )
+    from dualarm.sim import warm_up
+    from dualarm.study import fast_table, study_table, write_study
     from dualarm.version import __version__
 
     chosen = _kinds(kinds)
@@ -72,29 +63,9 @@ def reproduce(
         compile_s = warm_up(loaded[0])
     cases, fast = [], []
     for sc in loaded:
-        closed_loop = ClosedLoop(sc)
-        with console.status(f"{sc.name}: time-optimal bound ..."):
-            b = time_optimal_bound(sc, closed_loop=closed_loop)
-            bound = bound_summary(sc, closed_loop, b)
-        for kind in (k for k in ("cubic", "quintic") if k in chosen):
-            with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
-                cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
-        fast_kinds = [k for k in FAST_KINDS if k in chosen]
-        if fast_kinds:
-            with console.status(f"{sc.name}: the fastest kinds ...") as st:
-                polys = {c.kind: c.bisect for c in cases if c.scenario is sc}
-                fast.append(
-                    run_fast_case(
-                        sc,
-                        fast_kinds,
-                        seed,
-                        closed_loop=closed_loop,
-                        bound=b,
-                        bound_summary=bound,
-                        polynomials=polys,
-                        progress=lambda k, sc=sc, st=st: st.update(f"{sc.name} {k} ..."),
-                    )
-                )
+        c, f = _scenario(sc, chosen, seed, console)
+        cases += c
+        fast += f
     meta = {
         "compile_wall_time": compile_s,
         "seed": seed,
@@ -113,6 +84,37 @@ def reproduce(
         "figures) in "
         f"{meta['wall_time']:.1f} s"
     )
+
+
+def _scenario(sc: Any, chosen: tuple[str, ...], seed: int, console: Any) -> tuple[list, list]:
+    """One scenario's cases: the paper's (cubic, quintic) and the fastest kinds' (0 or 1)."""
+    from dualarm.plan.bound import time_optimal_bound
+    from dualarm.sim import ClosedLoop
+    from dualarm.study import FAST_KINDS, bound_summary, run_case, run_fast_case
+
+    closed_loop = ClosedLoop(sc)
+    with console.status(f"{sc.name}: time-optimal bound ..."):
+        b = time_optimal_bound(sc, closed_loop=closed_loop)
+        bound = bound_summary(sc, closed_loop, b)
+    cases = []
+    for kind in (k for k in ("cubic", "quintic") if k in chosen):
+        with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
+            cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
+    fast_kinds = [k for k in FAST_KINDS if k in chosen]
+    if not fast_kinds:
+        return cases, []
+    with console.status(f"{sc.name}: the fastest kinds ...") as st:
+        fast = run_fast_case(
+            sc,
+            fast_kinds,
+            seed,
+            closed_loop=closed_loop,
+            bound=b,
+            bound_summary=bound,
+            polynomials={c.kind: c.bisect for c in cases},
+            progress=lambda k: st.update(f"{sc.name} {k}: planning on the closed loop ..."),
+        )
+    return cases, [fast]
 
 
 def _kinds(text: str) -> tuple[str, ...]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -82,6 +82,15 @@ def simulate(
         f"{sc.name} {trajectory} T_f = {duration:g} s: "
         f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
     )
+    _echo_details(ro, m, b)
+    if plots:
+        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+    if not ro.completed:
+        raise typer.Exit(1)
+
+
+def _echo_details(ro: Any, m: Any, b: Any) -> None:
+    """Margins, the binding constraint, the largest tracking error and the grasp forces."""
     for k, v in m.by_kind.items():
         typer.echo(f"  margin {k:15s} {v: .6f}")
     if b is not None:
@@ -100,7 +109,3 @@ def simulate(
             else ""
         )
     )
-    if plots:
-        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
-    if not ro.completed:
-        raise typer.Exit(1)

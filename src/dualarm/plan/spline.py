@@ -50,7 +50,7 @@ from dualarm.trajectory.timelaw import (
 
 CONTROL_POINTS = 8
 BUDGET = 3000
-"""Closed-loop rollouts (per plant) the CMA-ES may spend."""
+"""Candidates the CMA-ES may evaluate (one closed-loop rollout per plant each)."""
 SIGMA0 = 0.05
 """Initial CMA-ES step size in the unit box."""
 PENALTY = 10.0
@@ -144,49 +144,25 @@ class _Search:
         return T + PENALTY * self.ref * viol, viol
 
 
-def spline_plan(
-    scenario: Scenario,
-    *,
-    closed_loops: ClosedLoop | Sequence[ClosedLoop] | None = None,
-    control_points: int = CONTROL_POINTS,
-    budget: int = BUDGET,
-    seed: int = 0,
-    bounds: tuple[float, float] | None = None,
-    popsize: int | None = None,
-    callback: Callable[[GenerationStats], None] | None = None,
-) -> SplinePlan:
-    """The fastest spline time law the closed loop of every plant executes (module docstring)."""
+def _cma(
+    search: _Search,
+    start: np.ndarray,
+    budget: int,
+    seed: int,
+    popsize: int | None,
+    callback: Callable[[GenerationStats], None] | None,
+) -> tuple[tuple[GenerationStats, ...], tuple[str, ...]]:
+    """CMA-ES from ``start`` (unit box), one closed-loop batch per generation; returns the
+    per-generation statistics and cma's stop reasons (the best feasible is in ``search``)."""
     import cma
 
-    if not is_rest_to_rest(scenario):
-        raise DualArmError(
-            "the spline kind needs a rest-to-rest task (zero boundary velocities and accelerations)"
-        )
-    n = int(control_points)
-    if n < 1 or int(budget) < 1:
-        raise DualArmError(f"need control_points >= 1 and budget >= 1, got {n}, {budget}")
-    loops = as_closed_loops(closed_loops if closed_loops is not None else ClosedLoop(scenario))
-    bound = time_optimal_bound(scenario, closed_loop=loops[0])
-    Tb = bound.duration
-    lo, hi = bounds if bounds is not None else scenario.optimizer.duration_bounds
-    span = (max(lo, T_RANGE[0] * Tb), min(hi, T_RANGE[1] * Tb))
-    if span[0] >= span[1]:
-        raise InfeasibleError(
-            f"the duration bounds [{lo:g}, {hi:g}] s leave no room above the time-optimal "
-            f"bound {Tb:.4g} s"
-        )
-    search = _Search(scenario, loops, span, Tb)
-    p0 = fit_to_bound(bound, n)
-    ladder = np.clip(Tb * np.asarray(LADDER), *span)
-    X0 = [np.append(p0, (T - span[0]) / (span[1] - span[0])) for T in ladder]
-    _, v0 = search.scores(X0)
-    start = X0[int(np.argmax(v0 == 0))] if np.any(v0 == 0) else X0[-1]
+    n = len(start)
     rng = np.random.default_rng(seed)
     opts: dict[str, Any] = {
-        "bounds": [[0.0] * (n + 1), [1.0] * (n + 1)],
-        "maxfevals": int(budget),
+        "bounds": [[0.0] * n, [1.0] * n],
+        "maxfevals": budget,
         "randn": lambda *shape: rng.standard_normal(shape),
-        "seed": np.nan,
+        "seed": np.nan,  # cma seeds numpy's global generator only when it draws from it
         "verbose": -9,
         "verb_log": 0,
         "verb_disp": 0,
@@ -212,9 +188,52 @@ def spline_plan(
         history.append(stats)
         if callback is not None:
             callback(stats)
+    return tuple(history), tuple(str(k) for k in es.stop())
+
+
+def spline_plan(
+    scenario: Scenario,
+    *,
+    closed_loops: ClosedLoop | Sequence[ClosedLoop] | None = None,
+    control_points: int = CONTROL_POINTS,
+    budget: int = BUDGET,
+    seed: int = 0,
+    bounds: tuple[float, float] | None = None,
+    popsize: int | None = None,
+    callback: Callable[[GenerationStats], None] | None = None,
+) -> SplinePlan:
+    """The fastest spline time law the closed loop of every plant executes (module docstring).
+
+    ``budget``: candidates the CMA-ES may evaluate (one closed-loop rollout per plant each;
+    the initial ladder and the final bisection come on top); ``popsize``: cma's default
+    (4 + 3 ln n) when None."""
+    if not is_rest_to_rest(scenario):
+        raise DualArmError(
+            "the spline kind needs a rest-to-rest task (zero boundary velocities and accelerations)"
+        )
+    n = int(control_points)
+    if n < 1 or int(budget) < 1:
+        raise DualArmError(f"need control_points >= 1 and budget >= 1, got {n}, {budget}")
+    loops = as_closed_loops(closed_loops if closed_loops is not None else ClosedLoop(scenario))
+    bound = time_optimal_bound(scenario, closed_loop=loops[0])
+    Tb = bound.duration
+    lo, hi = bounds if bounds is not None else scenario.optimizer.duration_bounds
+    span = (max(lo, T_RANGE[0] * Tb), min(hi, T_RANGE[1] * Tb))
+    if span[0] >= span[1]:
+        raise InfeasibleError(
+            f"the duration bounds [{lo:g}, {hi:g}] s leave no room above the time-optimal "
+            f"bound {Tb:.4g} s"
+        )
+    search = _Search(scenario, loops, span, Tb)
+    p0 = fit_to_bound(bound, n)
+    ladder = np.clip(Tb * np.asarray(LADDER), *span)
+    X0 = [np.append(p0, (T - span[0]) / (span[1] - span[0])) for T in ladder]
+    _, v0 = search.scores(X0)
+    start = X0[int(np.argmax(v0 == 0))] if np.any(v0 == 0) else X0[-1]
+    history, stop = _cma(search, start, int(budget), seed, popsize, callback)
     T_best, x_best = search.best
-    if x_best is None:  # nothing feasible: stretch the last mean until it is (or give up)
-        x_best, T_best = np.asarray(es.result.xfavorite), np.inf
+    if x_best is None:  # nothing feasible: stretch the start until it is (or give up)
+        x_best, T_best = np.asarray(start, dtype=float), np.inf
     base = spline_reference(scenario, x_best[:-1], search.duration(x_best))
     final = tighten(base, loops, "spline")
     return SplinePlan(
@@ -224,8 +243,8 @@ def spline_plan(
         T_best,
         len(history),
         search.rollouts,
-        tuple(str(k) for k in es.stop()),
-        tuple(history),
+        stop,
+        history,
     )
 
 
