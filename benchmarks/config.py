@@ -22,6 +22,7 @@ class Config:
     bisect_repeats: int
     exact_repeats: int
     bound_repeats: int
+    kind_repeats: int  # timed topp calls (spline and free: one timed call each)
     cell_budget_s: float  # stop repeating a batch cell after this many seconds (>= 3 samples)
     scenarios: tuple[str, ...] = ("paper", "realistic")
     kinds: tuple[str, ...] = ("cubic", "quintic")
@@ -47,6 +48,7 @@ class Config:
                 bisect_repeats=n,
                 exact_repeats=n,
                 bound_repeats=n,
+                kind_repeats=n,
                 cell_budget_s=1.0,
             )
         return cls(
@@ -63,6 +65,7 @@ class Config:
             bisect_repeats=min(n, 3),
             exact_repeats=n,
             bound_repeats=min(n, 3),
+            kind_repeats=min(n, 3),
             cell_budget_s=4.0,
         )
 

@@ -242,6 +242,52 @@ def _bound(bo: dict[str, Any]) -> list[str]:
     return lines + _table(header, [_bound_row(r) for r in bo["rows"]])
 
 
+def _kind_row(r: dict[str, Any]) -> list[Any]:
+    if "wall_s" not in r:
+        return [r["scenario"], r["kind"], r.get("error", ""), *[""] * 7]
+    return [
+        r["scenario"],
+        r["kind"],
+        r["method"],
+        _f(r["wall_s"], ".3f"),
+        r["n"],
+        _f(r["first_call_s"], ".3f"),
+        _f(r["duration_s"], ".6f"),
+        _f(r["ratio_to_bound"], ".4f"),
+        _f(r["free_path_bound_s"], ".5f"),
+        r["evaluations"],
+    ]
+
+
+def _kinds(ki: dict[str, Any]) -> list[str]:
+    """Section 5: the closed-loop-verified kinds per scenario."""
+    if "rows" not in ki:
+        return []
+    header = [
+        "scenario",
+        "kind",
+        "method",
+        "wall [s]",
+        "n",
+        "first call [s]",
+        "T_f closed loop [s]",
+        "x straight-path bound",
+        "free-path bound [s]",
+        "rollouts",
+    ]
+    note = (
+        "n = 0: the first call is the timing (spline and free run once; the kernel was "
+        "compiled and toppra imported by the phases before)."
+    )
+    return [
+        "## 5. Fastest kinds",
+        "",
+        *_table(header, [_kind_row(r) for r in ki["rows"]]),
+        note,
+        "",
+    ]
+
+
 def _memory(report: dict[str, Any]) -> list[str]:
     """Section 5: peak RSS and load average after each phase, and for the whole run."""
     me = report["memory"]
@@ -280,6 +326,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_batch(report["batch"]),
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
+        *_kinds(report.get("kinds", {})),
         *_memory(report),
         *_targets(report),
     ]

@@ -36,6 +36,7 @@ from machine import machine_facts, numba_threading_layer, peak_rss_mib
 from markdown_report import markdown
 from phase_batch import phase_batch
 from phase_bound import phase_bound
+from phase_kinds import phase_kinds
 from phase_optimize import phase_optimize
 from phase_rollout import phase_rollout
 from targets import targets
@@ -47,6 +48,7 @@ PHASES: list[tuple[str, Callable[[Config], dict[str, Any]]]] = [
     ("batch", phase_batch),
     ("optimize", phase_optimize),
     ("bound", phase_bound),
+    ("kinds", phase_kinds),
 ]
 
 

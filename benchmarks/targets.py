@@ -12,6 +12,8 @@ TARGET_PARALLEL_FRACTION = 0.75  # batch of 30 "uses both cores": speed-up >= 0.
 TARGET_GA_S = 2.0
 TARGET_BISECT_S = 0.3
 TARGET_EXACT_S = 0.05
+TARGET_KIND_S = {"topp": 3.0, "spline": 60.0, "free": 20.0}  # wall time of one optimize()
+TARGET_RATIO = {"paper": 1.02, "realistic": 1.15}  # topp or spline vs the straight-path bound
 
 PLANNER_TARGETS = (("ga", TARGET_GA_S), ("bisect", TARGET_BISECT_S), ("exact", TARGET_EXACT_S))
 PLANNER_LABELS = {"ga": "GA (30x20, closed loop)", "bisect": "bisection (closed loop)"}
@@ -101,10 +103,45 @@ def _planner_targets(op: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     return out
 
 
+def _kind_targets(ki: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """Each fast kind's wall time (worst scenario), and the goal of topp or spline against the
+    straight-path bound per scenario (the better of the two counts)."""
+    rows = [r for r in ki.get("rows", []) if "wall_s" in r]
+    out = []
+    for kind, goal in TARGET_KIND_S.items():
+        mine = [r for r in rows if r["kind"] == kind]
+        if not mine:
+            continue
+        worst = max(mine, key=lambda r: r["wall_s"])
+        out.append(
+            _target(
+                f"optimize -t {kind} (closed-loop verified), wall time",
+                f"<= {goal:g} s",
+                ", ".join(f"{r['wall_s']:.3g} s ({r['scenario']})" for r in mine),
+                worst["wall_s"] <= goal if not cfg.quick else None,
+            )
+        )
+    for name, goal in TARGET_RATIO.items():
+        mine = [r for r in rows if r["scenario"] == name and r["kind"] in ("topp", "spline")]
+        if not mine:
+            continue
+        best = min(mine, key=lambda r: r["ratio_to_bound"])
+        out.append(
+            _target(
+                f"{name}: topp or spline, T_f / straight-path bound (closed loop)",
+                f"<= {goal:g}",
+                ", ".join(f"{r['kind']} {r['ratio_to_bound']:.4f}" for r in mine),
+                best["ratio_to_bound"] <= goal and best["feasible"] if not cfg.quick else None,
+            )
+        )
+    return out
+
+
 def targets(report: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     """The team's targets against this run (only meaningful for the full run)."""
     return [
         *_rollout_targets(report.get("rollout", {}), cfg),
         *_batch_targets(report.get("batch", {})),
         *_planner_targets(report.get("optimize", {}), cfg),
+        *_kind_targets(report.get("kinds", {}), cfg),
     ]

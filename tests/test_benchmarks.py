@@ -65,7 +65,17 @@ def test_quick_run_exits_cleanly(quick_report):
 def test_writes_json_with_every_section(quick_report):
     out, _ = quick_report
     data = json.loads((out / "latest.json").read_text(encoding="utf-8"))
-    for key in ("machine", "config", "rollout", "batch", "optimize", "bound", "memory", "targets"):
+    for key in (
+        "machine",
+        "config",
+        "rollout",
+        "batch",
+        "optimize",
+        "bound",
+        "kinds",
+        "memory",
+        "targets",
+    ):
         assert key in data, key
     assert data["config"]["quick"] is True
     assert data["errors"] == {}
@@ -102,7 +112,12 @@ def test_writes_json_with_every_section(quick_report):
             assert r["ga"] == "6x2"
     assert isinstance(data["bound"]["available"], bool)
     assert data["memory"]["peak_rss_mib"] > 0
-    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound"}
+    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound", "kinds"}
+    kinds = {(r["scenario"], r["kind"]) for r in data["kinds"]["rows"]}
+    assert kinds == {(s, k) for s in ("paper", "realistic") for k in ("topp", "spline", "free")}
+    for r in data["kinds"]["rows"]:
+        if r["kind"] in ("topp", "spline"):
+            assert r["feasible"] and r["ratio_to_bound"] >= 1.0 - 1e-3, r
 
 
 def test_writes_markdown_tables(quick_report):
@@ -114,7 +129,14 @@ def test_writes_markdown_tables(quick_report):
     header = next(i for i, line in enumerate(lines) if line.startswith("| batch |"))
     assert lines[header + 1].startswith("|---")
     assert lines[header + 2].startswith("| 1 |")
-    for title in ("Single rollout", "Batch throughput", "optimize()", "Memory", "Targets"):
+    for title in (
+        "Single rollout",
+        "Batch throughput",
+        "optimize()",
+        "Fastest kinds",
+        "Memory",
+        "Targets",
+    ):
         assert title in md, title
 
 

@@ -128,6 +128,7 @@ def _with_progress(
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
+    from dualarm.plan.kinds import METHOD_LABELS
     from dualarm.report.figures import convergence_figure, rollout_figures
     from dualarm.sim.simulate import simulate as run_sim
 
@@ -136,7 +137,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )
     if res.history:
-        label = {"ga": "GA", "cmaes": "CMA-ES"}.get(res.method, res.method)
+        label = METHOD_LABELS.get(res.method, res.method)
         path = out / f"{prefix}{res.method}_convergence.png"
         convergence_figure(
             res.history, path, title=f"{label} convergence: {sc.name} {res.trajectory}"

@@ -110,6 +110,10 @@ KINDS: dict[str, Kind] = {
 """Every trajectory kind, by name (DESIGN.md §5)."""
 
 
+METHOD_LABELS = {"ga": "GA", "bisect": "bisection", "exact": "exact", "lp": "LP", "cmaes": "CMA-ES"}
+"""How reports name the methods."""
+
+
 def kind_names() -> tuple[str, ...]:
     return tuple(KINDS)
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from rich.table import Table
 
+from dualarm.plan.kinds import METHOD_LABELS
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
 from dualarm.report.phase import phase_plane_figure, torque_limits_figure
@@ -137,7 +138,8 @@ def _fast_figures(c: FastCase, out: Path) -> list[Path]:
     for kind, res in c.results.items():
         if res.history:
             p = out / f"{name}_{kind}_{res.method}_convergence.png"
-            convergence_figure(res.history, p, title=f"{res.method} convergence: {name} {kind}")
+            label = METHOD_LABELS.get(res.method, res.method)
+            convergence_figure(res.history, p, title=f"{label} convergence: {name} {kind}")
             paths.append(p)
     return paths
 
