@@ -45,7 +45,9 @@ def optimize(
     budget: Annotated[
         int | None,
         typer.Option(
-            "--budget", help="spline: closed-loop rollouts the CMA-ES may spend (default 3000)."
+            "--budget",
+            help="spline: candidates the CMA-ES may evaluate, one closed-loop rollout each "
+            "(default 3000).",
         ),
     ] = None,
     scenario: ScenarioOpt = "paper",

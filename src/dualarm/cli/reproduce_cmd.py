@@ -31,8 +31,8 @@ def reproduce(
             "-k",
             help="Comma-separated trajectory kinds, or 'all' (default: every kind whose planner "
             "is installed). cubic/quintic: the paper's table; topp, spline, free: the table of "
-            "the fastest kinds. 'cubic,quintic' is the paper's study alone (about a third of "
-            "the time).",
+            "the fastest kinds. 'cubic,quintic' is the paper's study alone (spline's search "
+            "takes most of the extra minute).",
         ),
     ] = "all",
     debug: DebugOpt = False,

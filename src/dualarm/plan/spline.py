@@ -82,7 +82,7 @@ class SplinePlan:
             "degree": SPLINE_DEGREE,
             "knots": spline_knots(len(self.free)).tolist(),
             "control_points": spline_control_points(self.free).tolist(),
-            "search_duration": self.search_duration,
+            "search_duration": self.search_duration if np.isfinite(self.search_duration) else None,
             "stretch": t.stretch,
             "generations": self.generations,
             "search_evaluations": self.evaluations,
