@@ -1,8 +1,8 @@
 """The registry of trajectory kinds: every place that accepts ``--trajectory`` reads it here.
 
 One :class:`Kind` per trajectory kind (docs/architecture.md, "How to add a trajectory kind"):
-its methods and default method, how it plans (``optimize``) and how it builds a reference for a given duration (``simulate -T``, ``animate
--T``). Planners are named as ``module:function`` and imported on first use, so that a kind
+its methods and default method, how it plans (``optimize``) and how it builds a reference for a
+given duration (``simulate -T``, ``animate -T``). Planners are named as ``module:function`` and imported on first use, so that a kind
 whose module is heavy, or absent, costs nothing until asked for.
 
 | kind | methods (default first) | what |
