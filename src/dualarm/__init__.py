@@ -27,6 +27,8 @@ _LAZY = {
     "optimize": "dualarm.plan.optimize",
     "PlanResult": "dualarm.plan.result",
     "time_optimal_bound": "dualarm.plan.bound",
+    "sweep": "dualarm.study.sweep_run",
+    "SweepResult": "dualarm.study.sweep_run",
 }
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "SweepResult",
     "Trajectory",
     "UnreachableError",
     "__version__",
@@ -47,6 +50,7 @@ __all__ = [
     "polynomial_trajectory",
     "simulate",
     "simulate_batch",
+    "sweep",
     "task_trajectory",
     "time_optimal_bound",
 ]

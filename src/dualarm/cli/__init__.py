@@ -13,6 +13,7 @@ from dualarm.cli import (  # noqa: F401  (each module registers its commands on 
     reproduce_cmd,
     scenario_cmd,
     simulate_cmd,
+    sweep_cmd,
 )
 from dualarm.cli.common import app
 

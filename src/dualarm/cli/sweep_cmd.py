@@ -1,0 +1,115 @@
+"""``dualarm sweep``: a parameter sweep (DESIGN.md §12) on Dask, resumable, with a progress bar."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from dualarm.cli.common import DebugOpt, app, guarded
+
+
+@app.command()
+@guarded
+def sweep(
+    spec: Annotated[Path, typer.Argument(help="The sweep spec (TOML, DESIGN.md section 12).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")],
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Address of a running Dask scheduler (tcp://host:8786); default: a local cluster.",
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers", "-w", help="Worker processes of the local cluster (default: one per core)."
+        ),
+    ] = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Plan every case of a parameter sweep and write one row per case and trajectory.
+
+    SPEC names a base scenario, the planning ([plan]: trajectories, method, loop, robust) and
+    [[axes]]: dotted keys into the scenario (object.mass, task.goal with index, arms.torque_max
+    for both arms or arms[1].torque_max for arm 2, plant.object_mass_scale, controller.Ks, ...)
+    each with values, linspace = [start, stop, count] or logspace; the cases are their product.
+    Every case is checked before any work: a bad spec exits 2 naming the key; a case whose
+    values make a bad scenario or an unreachable goal is a row with status invalid.
+
+    Writes OUT/results.parquet and OUT/results.csv (columns: case, one per axis, trajectory,
+    duration, feasible, status, reason, binding_kind, binding_arm, binding_joint,
+    evaluations, wall_time, then extras), OUT/parts/ (one file per finished chunk of cases)
+    and OUT/figures/ (T_f heat maps over two axes, lines over one). Rerunning with the same
+    --out skips the finished cases: an interrupted sweep resumes where it stopped.
+    """
+    from dualarm.errors import DualArmError
+    from dualarm.study.sweep_run import sweep as run_sweep
+    from dualarm.study.sweep_spec import load_sweep_spec
+
+    if workers is not None and scheduler:
+        raise DualArmError("--workers applies to the local cluster only, not with --scheduler")
+    if workers is not None and workers < 1:
+        raise DualArmError(f"--workers must be >= 1, got {workers}")
+    parsed = load_sweep_spec(spec)  # a bad spec stops here, before any cluster starts
+    with _ProgressBar() as tell:
+        res = run_sweep(parsed, out=out, workers=workers, scheduler=scheduler, on_progress=tell)
+    counts = ", ".join(f"{n} {s}" for s, n in sorted(res.counts.items()))
+    typer.echo(
+        f"{len(res.rows)} rows ({counts}) for {res.cases} cases: {res.computed} computed, "
+        f"{res.reused} reused, in {res.wall_time:.1f} s on {res.workers or 0} workers"
+    )
+    typer.echo(f"wrote {', '.join(res.files)}")
+    if res.counts.get("error"):
+        typer.echo(
+            f"dualarm: {res.counts['error']} rows have status error (see their reason); "
+            "rerun the same command to try them again",
+            err=True,
+        )
+
+
+class _ProgressBar:
+    """A rich progress bar on stderr (cases done, rate, time left); silent when stderr is not
+    a terminal."""
+
+    def __enter__(self) -> Any:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.bar = Progress(
+            TextColumn("sweep"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("cases"),
+            TextColumn("{task.fields[rate]}"),
+            TimeElapsedColumn(),
+            TextColumn("left"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            transient=True,
+            disable=not sys.stderr.isatty(),
+        )
+        self.bar.__enter__()
+        self.task = None
+        return self.tell
+
+    def tell(self, done: int, total: int) -> None:
+        if self.task is None:
+            self.task = self.bar.add_task("sweep", total=total, completed=done, rate="")
+            return
+        self.bar.update(self.task, completed=done)
+        speed = self.bar.tasks[0].speed
+        self.bar.update(self.task, rate=f"{speed:.2f} cases/s" if speed else "")
+
+    def __exit__(self, *exc: Any) -> None:
+        self.bar.__exit__(*exc)
