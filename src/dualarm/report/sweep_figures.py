@@ -178,7 +178,7 @@ def _map(
         if workspace
         else f"Minimum time over {cx} and {cy}"
     )
-    fig.suptitle(head + (f" ({title})" if title else ""))
+    fig.suptitle(head + (f"\n{title}" if title else ""))
     return save_figure(fig, path, dpi)
 
 

@@ -48,6 +48,7 @@ from dualarm.study.sweep_table import (
 
 CHUNKS_PER_SLOT = 8
 MAX_CHUNK = 64
+CONNECT_TIMEOUT_S = 20.0
 Progress = Callable[[int, int], None]
 
 
@@ -293,7 +294,7 @@ def _connect(client: Any, scheduler: str | None, workers: int | None) -> Iterato
 
     if scheduler:
         try:
-            cl = Client(scheduler, timeout=20)
+            cl = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError) as exc:
             raise DualArmError(
                 f"cannot connect to the scheduler {scheduler}: {one_line(exc)}"
@@ -304,7 +305,7 @@ def _connect(client: Any, scheduler: str | None, workers: int | None) -> Iterato
     n = workers or os.cpu_count() or 1
     with (
         LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
         Client(cluster) as cl,
     ):
