@@ -30,6 +30,7 @@ test: $(VENV)/.dev-installed
 
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/run.py --out benchmarks/results
+	$(BIN)/python benchmarks/sweep_bench.py --out benchmarks/results
 
 bench-quick: $(VENV)/.installed
 	$(BIN)/python benchmarks/run.py --quick --out $(OUT)/bench

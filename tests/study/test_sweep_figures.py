@@ -42,7 +42,9 @@ def test_the_grid_puts_each_row_in_its_cell():
 
 
 def test_cell_edges_are_midpoints_linear_or_geometric():
-    assert np.allclose(sf._edges([1.0, 2.0, 4.0, 8.0]), [2**-0.5, 2**0.5, 8**0.5, 32**0.5, 128**0.5])
+    assert np.allclose(
+        sf._edges([1.0, 2.0, 4.0, 8.0]), [2**-0.5, 2**0.5, 8**0.5, 32**0.5, 128**0.5]
+    )
     assert np.allclose(sf._edges([1.0, 2.0, 3.0]), [0.5, 1.5, 2.5, 3.5])
     assert np.allclose(sf._edges(["a", "b"]), [-0.5, 0.5, 1.5])
     assert sf._levels([{"c": 3.0}, {"c": 1.0}, {"c": 3.0}], "c") == [1.0, 3.0]

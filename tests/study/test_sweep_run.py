@@ -1,6 +1,8 @@
 """Sweeps on Dask: the table equals direct optimize calls case by case, is written as Parquet
 and CSV, and a rerun with the same output folder resumes (an interrupted sweep ends with the
-same table as an uninterrupted one, and finished cases are not computed again).
+same table as an uninterrupted one, and finished cases are not computed again); a worker
+process killed mid-sweep (SIGKILL) loses no finished case and the table ends complete (the
+scheduler hands its tasks to another worker, the nanny restarts the dead one).
 
 One LocalCluster (2 workers, one thread each) serves the whole module: starting one costs
 seconds.
@@ -9,6 +11,8 @@ seconds.
 from __future__ import annotations
 
 import dataclasses
+import os
+import signal
 
 import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
@@ -18,6 +22,7 @@ from typer.testing import CliRunner
 from dualarm.cli import app
 from dualarm.errors import DualArmError
 from dualarm.plan import optimize
+from dualarm.study.sweep_cases import resolve_cases, run_case
 from dualarm.study.sweep_run import sweep
 from dualarm.study.sweep_spec import parse_sweep_spec
 from dualarm.study.sweep_table import columns
@@ -36,7 +41,7 @@ def client():
         yield c
 
 
-def exact_spec(masses, goals_x, chunk=1):
+def exact_spec(masses, goals_x, chunk=1, figures=True):
     return parse_sweep_spec(
         {
             "scenario": "paper",
@@ -46,6 +51,7 @@ def exact_spec(masses, goals_x, chunk=1):
                 {"key": "task.goal", "index": 0, "values": goals_x},
             ],
             "run": {"chunk_size": chunk},
+            "output": {"figures": figures},
         }
     )
 
@@ -115,7 +121,7 @@ class StopSweepError(Exception):
 
 
 def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
-    s = exact_spec([1.0, 2.5, 4.0], [1.1, 1.2, 1.3], chunk=1)  # 9 cases, 9 chunks
+    s = exact_spec([1.0, 2.5, 4.0], [1.1, 1.2, 1.3], chunk=1, figures=False)  # 9 chunks
     full = sweep(s, client, out=tmp_path / "full")
     assert full.counts == {"ok": 18}
 
@@ -129,7 +135,6 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     parts = {p.name: p.stat().st_mtime_ns for p in (out / "parts").iterdir()}
     partial = pq.read_table(out / "results.parquet").to_pylist()
     assert len(parts) == 3 and len(partial) == 6  # what finished is on disk, nothing more
-    assert not (out / "figures").exists()  # figures only for a complete table
 
     again = sweep(s, client, out=out)
     assert again.reused == 6 and again.computed == 12  # the finished cases were not recomputed
@@ -181,3 +186,45 @@ def test_workers_and_scheduler_are_checked(tmp_path, monkeypatch):
     monkeypatch.setattr(sweep_run, "CONNECT_TIMEOUT_S", 1.0)
     r = CliRunner().invoke(app, [*args, "--scheduler", "tcp://127.0.0.1:9"])
     assert r.exit_code == 2 and "cannot connect to the scheduler" in r.stderr, r.output
+
+
+def test_a_running_scheduler_by_its_address(client, tmp_path):
+    s = exact_spec([2.5], [1.3], figures=False)
+    res = sweep(s, scheduler=client.scheduler.address, out=tmp_path)
+    assert res.counts == {"ok": 2} and res.workers == 2  # the module's cluster did the work
+    assert client.status == "running"  # and is left running
+
+
+def test_a_killed_worker_loses_no_finished_case(client, tmp_path):
+    """Last in the module: the nanny restarts the killed worker, but later tests need not
+    wait for it."""
+    spec = parse_sweep_spec(
+        {
+            "plan": {"trajectories": ["quintic"], "method": "exact"},
+            "axes": [
+                {"key": "object.mass", "linspace": [1.0, 4.0, 3]},
+                {"key": "task.goal", "index": 0, "linspace": [1.1, 1.3, 4]},
+            ],
+            "run": {"chunk_size": 1},  # 12 tasks: some are in flight when the worker dies
+            "output": {"figures": False},
+        }
+    )
+    pids = client.run(os.getpid)
+    killed: dict[str, object] = {}
+
+    def kill_one(done: int, total: int) -> None:
+        if done >= 2 and not killed:
+            killed["parts"] = sorted(p.name for p in (tmp_path / "parts").iterdir())
+            killed["pid"] = max(pids.values())
+            os.kill(killed["pid"], signal.SIGKILL)
+
+    res = sweep(spec, client, out=tmp_path, on_progress=kill_one)
+    assert killed, "the sweep ended before a worker could be killed"
+    assert killed["pid"] not in client.run(os.getpid).values()  # it really died
+    assert len(res.rows) == 12 and res.counts == {"ok": 12}
+    assert res.computed == 12  # every row computed once: no duplicate, none lost
+    parts_after = {p.name for p in (tmp_path / "parts").iterdir()}
+    assert set(killed["parts"]) <= parts_after and len(parts_after) == 12
+    reference = [r for c in resolve_cases(spec) for r in run_case(c, spec.plan)]  # no kill
+    assert [r["duration"] for r in res.rows] == [r.duration for r in reference]
+    assert pq.read_table(tmp_path / "results.parquet").num_rows == 12

@@ -58,7 +58,9 @@ class SweepResult:
 
     ``computed``: rows planned by this run; ``reused``: rows taken from an earlier run's part
     files; ``sweep_time``: first submission to last result [s]; ``work_time``: the sum of the
-    chunks' compute times in the workers [s]; ``startup_time``: cluster start and warm-ups [s].
+    chunks' compute times in the workers [s] and ``work_cpu_time`` their CPU times (the share
+    of the cores the workers got: less than ``work_time`` when other processes compete);
+    ``startup_time``: cluster start and warm-ups [s].
     """
 
     rows: tuple[dict[str, Any], ...]
@@ -71,6 +73,7 @@ class SweepResult:
     wall_time: float
     sweep_time: float
     work_time: float
+    work_cpu_time: float
     startup_time: float
     files: tuple[str, ...] = ()
 
@@ -95,6 +98,7 @@ class SweepResult:
             "wall_time": self.wall_time,
             "sweep_time": self.sweep_time,
             "work_time": self.work_time,
+            "work_cpu_time": self.work_cpu_time,
             "startup_time": self.startup_time,
             "files": list(self.files),
         }
@@ -162,19 +166,21 @@ def sweep(
         wall_time=time.perf_counter() - t_start,
         sweep_time=run.sweep_time,
         work_time=run.work_time,
+        work_cpu_time=run.work_cpu_time,
         startup_time=run.startup_time,
         files=tuple(str(f) for f in files),
     )
 
 
-def run_chunk(cases: list[Case], plan: PlanSpec) -> tuple[list[Row], float]:
-    """One Dask task: plan each case of the chunk; (rows, compute seconds)."""
+def run_chunk(cases: list[Case], plan: PlanSpec) -> tuple[list[Row], float, float]:
+    """One Dask task: plan each case of the chunk; (rows, wall seconds, CPU seconds of the
+    task's thread)."""
     import numba
 
     numba.set_num_threads(1)  # one kernel thread per task: the parallelism is Dask's
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     rows = [r for c in cases for r in run_case(c, plan)]
-    return rows, time.perf_counter() - t0
+    return rows, time.perf_counter() - t0, time.thread_time() - c0
 
 
 def warm_worker(scenario: Any) -> float:
@@ -205,7 +211,7 @@ class _Run:
         self.reused = sum(1 for k in wanted if self._final(k))
         self.computed = 0
         self.done = sum(1 for c in cases if self.finished(c))
-        self.sweep_time = self.work_time = self.startup_time = 0.0
+        self.sweep_time = self.work_time = self.work_cpu_time = self.startup_time = 0.0
         self._last_write = time.perf_counter()
         self._tell()
 
@@ -270,7 +276,7 @@ class _Run:
 
     def _collect(self, fut: Any, chunk: list[Case]) -> None:
         try:
-            rows, seconds = fut.result()
+            rows, seconds, cpu = fut.result()
         except Exception as exc:  # a task lost for good (KilledWorker, ...): error rows
             why = f"{type(exc).__name__}: {one_line(exc)}"
             plan = self.spec.plan
@@ -279,8 +285,9 @@ class _Run:
                 for c in chunk
                 for kind, key in zip(plan.trajectories, c.keys, strict=True)
             ]
-            seconds = 0.0
+            seconds = cpu = 0.0
         self.work_time += seconds
+        self.work_cpu_time += cpu
         self.record(rows, computed=True)
 
 
