@@ -33,10 +33,11 @@ def sweep(
 ) -> None:
     """Plan every case of a parameter sweep and write one row per case and trajectory.
 
-    SPEC names a base scenario, the planning ([plan]: trajectories, method, loop, robust) and
-    [[axes]]: dotted keys into the scenario (object.mass, task.goal with index, arms.torque_max
-    for both arms or arms[1].torque_max for arm 2, plant.object_mass_scale, controller.Ks, ...)
-    each with values, linspace = [start, stop, count] or logspace; the cases are their product.
+    SPEC names a base scenario, the planning (the plan table: trajectories, method, loop,
+    robust) and axes tables: dotted keys into the scenario (object.mass, task.goal with index,
+    arms.torque_max for both arms or arms[1].torque_max for arm 2, plant.object_mass_scale,
+    controller.Ks, ...) each with values, a linspace (start, stop, count) or a logspace; the
+    cases are their product (README, "Sweeps").
     Every case is checked before any work: a bad spec exits 2 naming the key; a case whose
     values make a bad scenario or an unreachable goal is a row with status invalid.
 
