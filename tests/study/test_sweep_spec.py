@@ -151,3 +151,18 @@ def test_the_resume_identity_ignores_settings_that_do_not_change_the_answer():
     ga = PlanSpec(method="ga", loop="closed")
     assert ga.identity("cubic") != PlanSpec(method="ga", loop="closed", seed=1).identity("cubic")
     assert math.isclose(PlanSpec(method="bisect", loop="closed").identity("cubic")["tol"], 1e-6)
+
+
+def test_the_example_specs_parse():
+    from pathlib import Path
+
+    import dualarm
+    from dualarm.study.sweep_run import sweep
+
+    root = Path(__file__).resolve().parents[2] / "examples" / "sweeps"
+    ws = load_sweep_spec(root / "workspace_map.toml")
+    assert ws.n_cases == 400 and ws.columns == ("task.goal[0]", "task.goal[1]")
+    assert ws.plan.method == "exact" and ws.plan.trajectories == ("cubic", "quintic")
+    design = load_sweep_spec(root / "design.toml")
+    assert design.n_cases == 25 and design.plan.loop == "closed"
+    assert dualarm.sweep is sweep  # the public API

@@ -73,8 +73,8 @@ def test_the_table_types_and_a_vector_axis_as_text(tmp_path):
 
 
 def test_chunk_size_keeps_a_few_tasks_per_worker():
-    assert chunk_size(400, 2) == 25  # 16 tasks
-    assert chunk_size(40, 2) == 3
+    assert chunk_size(400, 2) == 13  # 31 tasks
+    assert chunk_size(40, 2) == 2
     assert chunk_size(5, 16) == 1
     assert chunk_size(100000, 2) == 64  # capped: an interruption loses little
     assert chunk_size(400, 2, fixed=7) == 7

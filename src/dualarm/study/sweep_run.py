@@ -46,7 +46,7 @@ from dualarm.study.sweep_table import (
     table_rows,
 )
 
-CHUNKS_PER_SLOT = 8
+CHUNKS_PER_SLOT = 16
 MAX_CHUNK = 64
 CONNECT_TIMEOUT_S = 20.0
 Progress = Callable[[int, int], None]
