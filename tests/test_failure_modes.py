@@ -17,6 +17,7 @@ from typer.testing import CliRunner
 
 import dualarm
 from dualarm.cli import app
+from dualarm.errors import ScenarioError
 from dualarm.scenario import parse_scenario
 
 runner = CliRunner()
@@ -106,24 +107,35 @@ def test_no_feasible_duration_names_the_constraint(tmp_path):
     check(["optimize", "-s", f, "-m", "bisect"], 1, "upper bound 1 s", "torque")
 
 
-def test_diverging_simulation_is_an_infeasible_result(tmp_path):
-    # absurd gains make fixed-step RK4 unstable: a result with its reason, no crash, no NaN
+def test_a_loop_too_stiff_to_simulate_is_refused_naming_the_stable_step(tmp_path):
+    # absurd gains: the closed loop's fastest mode needs RK4 steps of ~6e-8 s, more than 1000
+    # sub-steps per 1-ms sample: refused before any work as bad input, never an infeasibility
+    # the integrator made up
     f = scenario_file(
         tmp_path,
         "Ks = [200.0, 200.0, 200.0, 200.0, 200.0, 200.0]",
         "Ks = [1e7, 1e7, 1e7, 1e7, 1e7, 1e7]",
     )
-    js = tmp_path / "sim.json"
-    r = runner.invoke(app, ["simulate", "-s", f, "-T", "2", "--json", str(js)])
-    assert r.exit_code == 1 and "diverged" in r.stdout
-    d = json.loads(js.read_text())
-    assert d["feasible"] is False and "diverged" in d["status"]
-    ro = dualarm.sim.simulate(
-        dualarm.load_scenario(f),
-        dualarm.trajectory.task_trajectory(dualarm.load_scenario(f), "quintic", 2.0),
+    check(["simulate", "-s", f, "-T", "2"], 2, "too stiff", "at most 6.06e-08 s")
+    check(["optimize", "-s", f, "-m", "bisect"], 2, "too stiff")
+    with pytest.raises(ScenarioError, match="too stiff"):
+        dualarm.simulate(
+            dualarm.load_scenario(f),
+            dualarm.trajectory.task_trajectory(dualarm.load_scenario(f), "quintic", 2.0),
+        )
+
+
+def test_a_stiff_loop_is_sub_stepped_and_stays_finite(tmp_path):
+    # 100x the paper's gains: stable only with RK4 sub-steps; the run completes, finite
+    f = scenario_file(
+        tmp_path,
+        "Ks = [200.0, 200.0, 200.0, 200.0, 200.0, 200.0]",
+        "Ks = [2e4, 2e4, 2e4, 2e4, 2e4, 2e4]",
     )
+    sc = dualarm.load_scenario(f)
+    ro = dualarm.simulate(sc, dualarm.trajectory.task_trajectory(sc, "quintic", 2.0))
+    assert ro.completed
     assert np.all(np.isfinite(ro.z)) and np.all(np.isfinite(ro.tau))
-    check(["optimize", "-s", f, "-m", "bisect"], 1, "diverged")
 
 
 def test_unwritable_outputs(tmp_path):
