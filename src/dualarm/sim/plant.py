@@ -9,6 +9,8 @@ Units: m, rad, s, kg, N m.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from dualarm.scenario import PlantParams, as_array
@@ -42,3 +44,33 @@ def control_steps(plant: PlantParams, dt: float) -> int:
 def friction(plant: PlantParams) -> np.ndarray:
     """(6,) viscous joint friction coefficients [N m s/rad]."""
     return as_array(plant.viscous_friction)
+
+
+PLANT_KEYS = ("object_mass_scale", "link_mass_scale", "initial_error", "viscous_friction")
+"""The [plant] keys that may differ from rollout to rollout in one batch (the rest, noise, the
+controller period and saturation, are the batch's)."""
+
+
+@dataclass(frozen=True)
+class PlantBatch:
+    """One simulated robot per rollout, packed for the batch kernel (robust planning runs one
+    reference on many sampled plants): each plant's dynamics (N, DYN_SIZE) in the kernel layout
+    (:mod:`dualarm.sim.kernels.layout`), viscous friction (N, 6) [N m s/rad], initial object
+    state z_start, zd_start (N, 3) [m, rad, m/s, rad/s] and RK4 sub-steps per sample (N,)."""
+
+    dynamics: np.ndarray
+    friction: np.ndarray
+    z_start: np.ndarray
+    zd_start: np.ndarray
+    substeps: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.dynamics)
+        shapes = [a.shape[0] for a in (self.friction, self.z_start, self.zd_start, self.substeps)]
+        if any(s != n for s in shapes):
+            raise ValueError(
+                f"a plant batch needs one row per plant in every array, got {n}, {shapes}"
+            )
+
+    def __len__(self) -> int:
+        return len(self.dynamics)

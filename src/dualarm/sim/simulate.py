@@ -8,7 +8,7 @@ at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numba
 import numpy as np
@@ -25,7 +25,7 @@ from dualarm.sim.kernels.layout import (
     pack_options,
 )
 from dualarm.sim.kernels.stiffness import integration_substeps
-from dualarm.sim.plant import control_steps, friction, noise_sequence
+from dualarm.sim.plant import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
 LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
@@ -194,11 +194,25 @@ class ClosedLoop:
         *,
         record: bool = True,
         stop_on_violation: bool = False,
+        plants: Sequence[Scenario] | PlantBatch | None = None,
     ) -> tuple[BatchMargins, dict[str, np.ndarray] | None]:
-        """Simulate every reference; returns the margins and, when ``record``, the arrays."""
+        """Simulate every reference; returns the margins and, when ``record``, the arrays.
+
+        ``plants``: one simulated robot per rollout instead of the scenario's own (robust
+        planning), as scenarios differing from this one in the [plant] keys of
+        :data:`~dualarm.sim.plant.PLANT_KEYS` only, or packed by :meth:`plant_batch`; a single
+        trajectory is then run on every plant. Each plant's rollout equals the one of its own
+        ``ClosedLoop`` bit for bit.
+        """
         trajs = list(trajectories)
         if not trajs:
             raise SimulationError("no trajectory to simulate")
+        if plants is not None and not isinstance(plants, PlantBatch):
+            plants = self.plant_batch(plants)
+        if plants is not None and len(trajs) == 1:
+            trajs = trajs * len(plants)
+        if plants is not None and len(plants) != len(trajs):
+            raise SimulationError(f"{len(trajs)} trajectories for {len(plants)} plants")
         nb = len(trajs)
         t0 = np.array([tr.t0 for tr in trajs])
         ends = end_times(trajs, t_end)
@@ -227,7 +241,7 @@ class ClosedLoop:
             record=record,
             singular_tol=SINGULAR_TOL,
             t_end=ends,
-            substeps=self.substeps,
+            substeps=self.substeps if plants is None else plants.substeps,
         )
         rb, rn = (nb, n_max) if record else (1, 1)
         rec = {
@@ -244,13 +258,25 @@ class ClosedLoop:
         idx = np.empty((nb, 3, 6), dtype=np.int64)
         val = np.empty((nb, 3, 6))
         info = np.zeros((nb, 2), dtype=np.int64)
-        z0 = np.broadcast_to(self.z_start, (nb, 3)).copy()
-        zd0 = np.broadcast_to(self.zd_start, (nb, 3)).copy()
-        args = (self.geo, self.dyn_c, self.dyn_p, self.fric, self.gains, self.lim)
+        if plants is None:
+            dyn_p = np.broadcast_to(self.dyn_p, (nb, len(self.dyn_p))).copy()
+            fric = np.broadcast_to(self.fric, (nb, 6)).copy()
+            z0 = np.broadcast_to(self.z_start, (nb, 3)).copy()
+            zd0 = np.broadcast_to(self.zd_start, (nb, 3)).copy()
+        else:
+            dyn_p, fric = plants.dynamics, plants.friction
+            z0, zd0 = plants.z_start, plants.zd_start
+        geo, gains, lim = self.geo, self.gains, self.lim
+        rec_args = [rec[k] for k in REC_KEYS]
         if nb == 1:  # serial: no worker threads for a single rollout
             rec1 = [rec[k][0] for k in REC_KEYS]
             kernels.rollout_one(
-                *args,
+                geo,
+                self.dyn_c,
+                dyn_p[0],
+                fric[0],
+                gains,
+                lim,
                 opts[0],
                 breaks[0],
                 coefs[0],
@@ -264,19 +290,53 @@ class ClosedLoop:
                 val[0],
                 info[0],
             )
+        elif K <= kernels.KMAX:
+            # the lane kernel: blocks of LANES rollouts, one block per thread, each block's queue
+            # longest first (block w runs order[w::n_blocks])
+            n_blocks = max(1, min(numba.get_num_threads(), -(-nb // kernels.LANES)))
+            order = np.argsort(-(ends - t0), kind="stable")
+            kernels.rollout_lanes(
+                order,
+                n_blocks,
+                geo,
+                self.dyn_c,
+                dyn_p,
+                fric,
+                gains,
+                lim,
+                opts,
+                n_pieces,
+                breaks,
+                coefs,
+                z0,
+                zd0,
+                self.q_ref,
+                noise,
+                *rec_args,
+                marg,
+                idx,
+                val,
+                info,
+            )
         else:
-            # balance the threads' contiguous chunks: longest first, dealt round-robin
+            # the scalar batch kernel: the threads' contiguous chunks balanced, longest first,
+            # dealt round-robin
             order = balanced_order(ends - t0, numba.get_num_threads())
             recp = {k: v[order] for k, v in rec.items()} if record else rec
             mo, io, vo, fo = (np.empty_like(a) for a in (marg, idx, val, info))
             kernels.rollout_batch(
-                *args,
+                geo,
+                self.dyn_c,
+                dyn_p[order],
+                fric[order],
+                gains,
+                lim,
                 opts[order],
                 n_pieces[order],
                 breaks[order],
                 coefs[order],
-                z0,
-                zd0,
+                z0[order],
+                zd0[order],
                 self.q_ref,
                 noise,
                 *(recp[k] for k in REC_KEYS),
@@ -293,6 +353,39 @@ class ClosedLoop:
         times = np.minimum(times, ends[:, None, None])
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
         return bm, (rec if record else None)
+
+    def plant_batch(self, plants: Sequence[Scenario]) -> PlantBatch:
+        """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``): scenarios
+        that differ from this loop's only in the [plant] keys of PLANT_KEYS; each with the RK4
+        sub-steps its own loop would take."""
+        rows = []
+        for sc in plants:
+            same = {k: getattr(self.scenario.plant, k) for k in PLANT_KEYS}
+            if (
+                sc.replace(name=self.scenario.name, plant=replace(sc.plant, **same))
+                != self.scenario
+            ):
+                raise SimulationError(
+                    f"plant {sc.name!r} differs from {self.scenario.name!r} beyond the plant "
+                    f"keys {', '.join(PLANT_KEYS)}"
+                )
+            dyn = pack_dynamics(DualArmSystem.plant(sc))
+            fric = friction(sc.plant)
+            args = (self.geo, self.dyn_c, dyn, fric, self.gains, SINGULAR_TOL)
+            _, n = integration_substeps(
+                args, sc.task.start, sc.task.goal, self.dt, self.every == 0, sc.name
+            )
+            z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
+            rows.append((dyn, fric, z0, n))
+        if not rows:
+            raise SimulationError("no plant to simulate")
+        return PlantBatch(
+            dynamics=np.stack([r[0] for r in rows]),
+            friction=np.stack([r[1] for r in rows]),
+            z_start=np.stack([r[2] for r in rows]),
+            zd_start=np.tile(self.zd_start, (len(rows), 1)),
+            substeps=np.array([r[3] for r in rows], dtype=float),
+        )
 
     def inverse_dynamics(
         self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray

@@ -13,7 +13,10 @@ model integrated by scipy (:mod:`dualarm.sim.scipy_twin`). Modules by concept:
 - :mod:`~.controller`: eq. 5-12 (and V of eq. 13);
 - :mod:`~.plant`: forward dynamics, contact wrench, state estimate from measured joints;
 - :mod:`~.rollout`: the time loop (RK4, limits of eq. 19, recording), one and batched;
-- :mod:`~.inverse`: open-loop inverse dynamics along a path.
+- :mod:`~.inverse`: open-loop inverse dynamics along a path;
+- :mod:`~.stiffness`: the closed loop's fastest mode and the RK4 sub-steps it needs;
+- :mod:`~.lanes` (with ``lanes_*``): the batch kernel, LANES rollouts at a time with the lanes
+  innermost (structure of arrays), bit for bit the rollout loop's results.
 
 The numba cache is keyed on a hash of all these sources (:mod:`~.cachedir`): an edit of any of
 them recompiles. Units: m, rad, s, kg, N, N m.
@@ -25,6 +28,8 @@ from dualarm.sim.kernels.cachedir import kernel_cache
 
 with kernel_cache():
     from dualarm.sim.kernels.inverse import inverse_dynamics_path
+    from dualarm.sim.kernels.lanes import rollout_lanes
+    from dualarm.sim.kernels.lanes_rows import KMAX, LANES
     from dualarm.sim.kernels.layout import (
         DIVERGED,
         DIVERGENCE_SPEED,
@@ -35,16 +40,21 @@ with kernel_cache():
         WORKSPACE,
     )
     from dualarm.sim.kernels.rollout import rollout_batch, rollout_one
+    from dualarm.sim.kernels.stiffness import integration_substeps
 
 __all__ = [
     "DIVERGED",
     "DIVERGENCE_SPEED",
+    "KMAX",
+    "LANES",
     "OK",
     "SINGULAR",
     "STATUS_TEXT",
     "VIOLATION",
     "WORKSPACE",
+    "integration_substeps",
     "inverse_dynamics_path",
     "rollout_batch",
+    "rollout_lanes",
     "rollout_one",
 ]

@@ -440,9 +440,10 @@ def rollout_batch(
 ):
     """:func:`rollout_one` for each of a batch of references, in parallel over the batch.
 
-    Per-trajectory arrays carry a leading batch axis; ``opts`` is (B, OPTS_SIZE); references are
-    padded to the longest, ``n_pieces`` (B,) says how many pieces each has. Record arrays may
-    have length 1 along the batch axis when recording is off.
+    Per-trajectory arrays carry a leading batch axis: the plant's dynamics ``dyn_p``
+    (B, DYN_SIZE) and friction ``fric`` (B, 6), the initial state, ``opts`` (B, OPTS_SIZE);
+    references are padded to the longest, ``n_pieces`` (B,) says how many pieces each has. Record
+    arrays may have length 1 along the batch axis when recording is off.
     """
     nb = z0.shape[0]
     rb = rec_z.shape[0]
@@ -452,8 +453,8 @@ def rollout_batch(
         rollout_one(
             geo,
             dyn_c,
-            dyn_p,
-            fric,
+            dyn_p[b],
+            fric[b],
             gains,
             lim,
             opts[b],
