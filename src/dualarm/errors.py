@@ -53,6 +53,18 @@ class OutputError(DualArmError):
     """An output file cannot be written."""
 
 
+def distinct(value: float, *others: float, digits: int = 4) -> list[str]:
+    """``value`` and ``others`` as text with the fewest significant digits (at least ``digits``)
+    that tell ``value`` apart from each other number it differs from, so that a message never
+    reads "1.455 outside [-2.5, 1.455]"."""
+    nums = [float(value), *(float(o) for o in others)]
+    for p in range(digits, 18):
+        texts = [f"{v:.{p}g}" for v in nums]
+        if all(texts[0] != t for v, t in zip(nums[1:], texts[1:], strict=True) if v != nums[0]):
+            return texts
+    return [repr(v) for v in nums]
+
+
 def _fmt(pose: object) -> str:
     try:
         return "[" + ", ".join(f"{float(v):.6g}" for v in pose) + "]"  # type: ignore[union-attr]

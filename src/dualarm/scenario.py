@@ -23,6 +23,10 @@ import numpy as np
 from dualarm.errors import ScenarioError
 
 BUILTIN_SCENARIOS = ("paper", "realistic")
+GRASP_TOLERANCE = 0.01
+"""How far a grasp point may lie off the object's boundary, as a fraction of its smaller side."""
+MIN_STEPS = 20
+"""Fewest simulation steps the shortest candidate duration (optimizer.duration_bounds) may span."""
 
 
 def _spec(
@@ -251,18 +255,12 @@ def _check_cross(sc: Scenario, src: str) -> None:
     for i, arm in enumerate(sc.arms):
         for j, (lo, hi) in enumerate(zip(arm.joint_min, arm.joint_max, strict=True)):
             if not lo < hi:
-                raise ScenarioError(
-                    src,
-                    f"arms[{i}].joint_min",
-                    f"joint {j + 1}: min {lo} must be below max {hi} (arms[{i}].joint_max)",
-                )
+                why = f"joint {j + 1}: min {lo} must be below max {hi} (arms[{i}].joint_max)"
+                raise ScenarioError(src, f"arms[{i}].joint_min", why)
         for j, (c, ln) in enumerate(zip(arm.link_com, arm.link_lengths, strict=True)):
             if c > ln:
-                raise ScenarioError(
-                    src,
-                    f"arms[{i}].link_com",
-                    f"link {j + 1}: {c} lies beyond the link length {ln}",
-                )
+                why = f"link {j + 1}: {c} lies beyond the link length {ln}"
+                raise ScenarioError(src, f"arms[{i}].link_com", why)
     opt = sc.optimizer
     lo, hi = opt.duration_bounds
     if not lo < hi:
@@ -270,11 +268,8 @@ def _check_cross(sc: Scenario, src: str) -> None:
             src, "optimizer.duration_bounds", f"lower bound {lo} must be below upper bound {hi}"
         )
     if opt.elite_count >= opt.population_size:
-        raise ScenarioError(
-            src,
-            "optimizer.elite_count",
-            f"must be below population_size ({opt.population_size}), got {opt.elite_count}",
-        )
+        why = f"must be below population_size ({opt.population_size}), got {opt.elite_count}"
+        raise ScenarioError(src, "optimizer.elite_count", why)
     if opt.crossover_fraction > 1:
         raise ScenarioError(
             src, "optimizer.crossover_fraction", f"must be <= 1, got {opt.crossover_fraction}"
@@ -285,11 +280,35 @@ def _check_cross(sc: Scenario, src: str) -> None:
     if period > 0:
         ratio = period / dt
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            why = f"must be a whole multiple of simulation.dt ({dt}), got {period}"
+            raise ScenarioError(src, "plant.control_period", why)
+
+
+def _check_grasp(sc: Scenario, src: str) -> None:
+    """Each grasp point lies on the boundary of the object's box (``object.size``, centred)."""
+    half = np.asarray(sc.object.size) / 2.0
+    tol = GRASP_TOLERANCE * 2.0 * float(half.min())
+    for i, arm in enumerate(sc.arms):
+        p = np.abs(np.asarray(arm.grasp_point))
+        if not (np.all(p <= half + tol) and np.any(np.abs(p - half) <= tol)):
             raise ScenarioError(
                 src,
-                "plant.control_period",
-                f"must be a whole multiple of simulation.dt ({dt}), got {period}",
+                f"arms[{i}].grasp_point",
+                f"{list(arm.grasp_point)} is not on the boundary of the {sc.object.size[0]:g} x "
+                f"{sc.object.size[1]:g} m object (object.size; faces at x = ±{half[0]:g}, "
+                f"y = ±{half[1]:g} m, tolerance {tol:.3g} m)",
             )
+
+
+def _check_steps(sc: Scenario, src: str) -> None:
+    """The step dt is small against the shortest duration the optimizer may try."""
+    dt, lo = sc.simulation.dt, sc.optimizer.duration_bounds[0]
+    if dt > lo / MIN_STEPS:
+        why = (
+            f"{dt:g} s is too long for the shortest candidate duration {lo:g} s "
+            f"(optimizer.duration_bounds): at most {lo / MIN_STEPS:.3g} s ({MIN_STEPS} steps)"
+        )
+        raise ScenarioError(src, "simulation.dt", why)
 
 
 def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
@@ -315,6 +334,8 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     sections = {k: _convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
     sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
     _check_cross(sc, source)
+    _check_grasp(sc, source)
+    _check_steps(sc, source)
     return sc
 
 
@@ -326,6 +347,8 @@ def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
     else:
         path = Path(name_or_path)
         source = str(path)
+        if path.is_dir():
+            raise ScenarioError(source, "", "is a directory, not a scenario file")
         if not path.is_file():
             known = ", ".join(BUILTIN_SCENARIOS)
             raise ScenarioError(source, "", f"no such file (built-in scenarios: {known})")
@@ -338,6 +361,16 @@ def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, "", f"invalid TOML: {exc}") from None
     return parse_scenario(data, source)
+
+
+def as_scenario(scenario: Scenario | str | Path) -> Scenario:
+    """``scenario`` itself, or the built-in scenario it names, or the TOML file at that path:
+    what every public function that takes a scenario accepts (as the command line does)."""
+    if isinstance(scenario, str | Path):
+        return load_scenario(scenario)
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a Scenario, a name or a path, not {type(scenario)}")
+    return scenario
 
 
 def dumps_scenario(sc: Scenario) -> str:

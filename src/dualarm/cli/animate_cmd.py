@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     KindOpt,
     ScenarioOpt,
@@ -15,10 +16,11 @@ from dualarm.cli.common import (
     check_kind,
     guarded,
 )
+from dualarm.cli.output import say
 from dualarm.errors import DualArmError
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def animate(
     trajectory: KindOpt = "quintic",
@@ -61,7 +63,7 @@ def animate(
     ro = run_sim(sc, task_trajectory(sc, trajectory, duration))
     system = DualArmSystem(sc)
     make_gif(system, ro, out, fps=fps)
-    typer.echo(f"wrote {out} ({sc.name} {trajectory}, T_f = {duration:.6g} s)")
+    say(f"wrote {out} ({sc.name} {trajectory}, T_f = {duration:.6g} s)")
     if snapshot:
         snapshot_figure(system, ro, snapshot)
-        typer.echo(f"wrote {snapshot}")
+        say(f"wrote {snapshot}")

@@ -8,15 +8,17 @@ from typing import Annotated
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     ScenarioOpt,
     app,
     guarded,
 )
+from dualarm.cli.output import say
 from dualarm.errors import DualArmError
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def bound(
     scenario: ScenarioOpt = "paper",
@@ -37,18 +39,18 @@ def bound(
         raise DualArmError(f"--grid must be at least 10, got {grid}")
     sc = load_scenario(scenario)
     b = time_optimal_bound(sc, grid_points=grid)
-    typer.echo(
+    say(
         f"{sc.name}: time-optimal bound T = {b.duration:.6f} s  ({b.grid_points} grid "
         f"points, {b.wall_time:.2f} s)"
     )
-    typer.echo(
+    say(
         f"  open loop, fine re-check: max |τ|/τmax = {b.max_torque_ratio:.6f}, "
         f"max |q̇|/q̇max = {b.max_velocity_ratio:.4f}"
     )
     d = b.to_dict()
     if closed:
         chk = closed_loop_check(sc, b)
-        typer.echo(
+        say(
             f"  closed loop tracking it: max |τ|/τmax = {chk['max_torque_ratio']:.4f} "
             f"({chk['max_excess_percent']:+.2f} % over the limit)"
         )

@@ -1,31 +1,38 @@
 """What every command shares: the app, the common options, errors to exit codes.
 
 Thin by design: parse, load the scenario, call the library, write outputs, map errors to exit
-codes (0 success, 1 no feasible answer, 2 bad input, 130 interrupted). Errors are one line on
-stderr; ``--debug`` shows the traceback.
+codes (0 success, 1 no feasible answer or a run that breaks a limit, 2 bad input, 3 a bug, 130
+interrupted; :data:`dualarm.cli.usage.EXIT_CODES`). Errors are one line on stderr, usage errors
+included (:class:`dualarm.cli.usage.OneLineErrors`); ``--debug`` shows the traceback.
 """
 
 from __future__ import annotations
 
 import functools
-import os
-import sys
 from collections.abc import Callable
 from typing import Annotated, Any
 
 import typer
 
+from dualarm.cli.output import silence_stdout
+from dualarm.cli.usage import EXIT_CODES, OneLineErrors
+
+__all__ = ["EXIT_CODES", "app", "check_kind", "guarded", "scenario_app"]
 from dualarm.errors import DualArmError
 
 app = typer.Typer(
     name="dualarm",
+    cls=OneLineErrors,
     help="Minimum-time trajectories for a cooperating dual-arm robot, checked on the closed loop "
     "of its own controller. Start with: dualarm reproduce",
+    epilog=EXIT_CODES,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
 )
-scenario_app = typer.Typer(help="Show or check scenario files.", no_args_is_help=True)
+scenario_app = typer.Typer(
+    help="Show or check scenario files.", epilog=EXIT_CODES, no_args_is_help=True
+)
 app.add_typer(scenario_app, name="scenario")
 
 ScenarioOpt = Annotated[
@@ -58,7 +65,7 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             raise
         except BrokenPipeError:
             # the reader of stdout went away (`| head`): the work is done, say nothing more
-            sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+            silence_stdout()
             raise typer.Exit(0) from None
         except KeyboardInterrupt:
             typer.echo("dualarm: interrupted", err=True)

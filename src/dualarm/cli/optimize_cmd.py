@@ -9,6 +9,7 @@ from typing import Annotated, Any
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     KindOpt,
     ScenarioOpt,
@@ -16,10 +17,11 @@ from dualarm.cli.common import (
     check_kind,
     guarded,
 )
+from dualarm.cli.output import say
 from dualarm.errors import DualArmError
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def optimize(
     trajectory: KindOpt = "quintic",
@@ -59,15 +61,15 @@ def optimize(
         write_json_atomic(json_path, res.to_dict())
     if plots:
         _result_figures(sc, res, plots)
-    typer.echo(
+    say(
         f"{sc.name} {trajectory} {method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
         f"[{res.evaluations} evaluations, {res.wall_time:.2f} s]"
     )
     if res.binding:
-        typer.echo(f"  binding: {res.binding.describe()}")
+        say(f"  binding: {res.binding.describe()}")
     for n in res.notes:
-        typer.echo(f"  note: {n}")
-    typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))
+        say(f"  note: {n}")
+    say("  " + res.polynomial_text().replace("\n", "\n  "))
 
 
 def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> Any:

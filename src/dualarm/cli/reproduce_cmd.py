@@ -8,13 +8,15 @@ from typing import Annotated
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     app,
     guarded,
 )
+from dualarm.cli.output import say
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out"),
@@ -62,7 +64,7 @@ def reproduce(
     }
     files = write_study(cases, out, meta)
     Console(width=200).print(study_table(cases))
-    typer.echo(
+    say(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
         "figures) in "
         f"{meta['wall_time']:.1f} s"

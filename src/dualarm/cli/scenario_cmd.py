@@ -7,13 +7,15 @@ from typing import Annotated
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     guarded,
     scenario_app,
 )
+from dualarm.cli.output import say
 
 
-@scenario_app.command("show")
+@scenario_app.command("show", epilog=EXIT_CODES)
 @guarded
 def scenario_show(
     name: Annotated[str, typer.Argument(help="Scenario name or TOML path.")] = "paper",
@@ -25,10 +27,10 @@ def scenario_show(
     """Print the resolved scenario (every key, defaults filled in) as TOML."""
     from dualarm.scenario import dumps_scenario, load_scenario
 
-    typer.echo(dumps_scenario(load_scenario(scenario or name)), nl=False)
+    say(dumps_scenario(load_scenario(scenario or name)), nl=False)
 
 
-@scenario_app.command("check")
+@scenario_app.command("check", epilog=EXIT_CODES)
 @guarded
 def scenario_check(
     path: Annotated[str, typer.Argument(help="Scenario name or TOML path to validate.")] = "paper",
@@ -44,4 +46,4 @@ def scenario_check(
 
     sc = load_scenario(scenario or path)
     check_path(sc)
-    typer.echo(f"{sc.source}: ok ({sc.name})")
+    say(f"{sc.source}: ok ({sc.name})")

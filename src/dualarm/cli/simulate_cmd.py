@@ -9,6 +9,7 @@ import numpy as np
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     KindOpt,
     ScenarioOpt,
@@ -16,9 +17,10 @@ from dualarm.cli.common import (
     check_kind,
     guarded,
 )
+from dualarm.cli.output import say
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def simulate(
     duration: Annotated[float, typer.Option("--duration", "-T", help="Motion time T_f [s].")],
@@ -68,20 +70,20 @@ def simulate(
         from dualarm.report.figures import rollout_figures
 
         figures = rollout_figures(ro, str(plots), binding=b.to_dict() if b else None)
-    typer.echo(
+    say(
         f"{sc.name} {trajectory} T_f = {duration:g} s: "
         f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
     )
     for k, v in m.by_kind.items():
-        typer.echo(f"  margin {k:15s} {v: .6f}")
+        say(f"  margin {k:15s} {v: .6f}")
     if b is not None:
-        typer.echo(f"  binding: {b.describe()}")
-    typer.echo(
+        say(f"  binding: {b.describe()}")
+    say(
         f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]"
     )
     g = ro.grasp_summary()
     f1, f2 = g["min_normal_force"]
-    typer.echo(
+    say(
         f"  grasp: smallest normal force f1 = {f1:.3g} N, f2 = {f2:.3g} N"
         + (
             "  (an arm pulls: the grasp must hold by adhesion, or add a squeeze with "
@@ -91,6 +93,6 @@ def simulate(
         )
     )
     if plots:
-        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
     if not ro.completed:
         raise typer.Exit(1)

@@ -12,18 +12,20 @@ Multiplying eq. 2 by Aᵀ and using Aᵀ J_Bᵀ = E (Lemma 1) gives the reduced 
 
     (Aᵀ H A + H_z) z̈ + (Aᵀ H B + Aᵀ C A + C_z) ż + Aᵀ G + g_z = Aᵀ τ.
 
-Units: m, rad, s, kg, N, N m. Functions accept a leading batch shape ``...``.
+Units: m, rad, s, kg, N, N m. Functions accept a leading batch shape ``...``; an argument of
+the wrong shape raises ValueError naming it and the expected shape (:mod:`dualarm.model.shapes`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from dualarm.errors import UnreachableError
+from dualarm.errors import UnreachableError, distinct
 from dualarm.model.arm import SINGULAR_TOL, ArmModel
 from dualarm.model.body import ObjectModel
 from dualarm.model.grasp import Grasp, pseudo_inverse
-from dualarm.scenario import Scenario, as_array
+from dualarm.model.shapes import batch, vec
+from dualarm.scenario import Scenario, as_array, as_scenario
 
 TWO_PI = 2.0 * np.pi
 
@@ -41,14 +43,19 @@ class DualArmSystem:
 
     Parameters
     ----------
-    scenario : the study's scenario
+    scenario : the study's scenario (a :class:`Scenario`, a built-in name or a TOML path)
     object_mass_scale, link_mass_scale : scale the object's mass and inertia, and every link's
         mass and inertia (the plant may differ from the controller's model this way)
     """
 
     def __init__(
-        self, scenario: Scenario, *, object_mass_scale: float = 1.0, link_mass_scale: float = 1.0
+        self,
+        scenario: Scenario | str,
+        *,
+        object_mass_scale: float = 1.0,
+        link_mass_scale: float = 1.0,
     ) -> None:
+        scenario = as_scenario(scenario)
         self.scenario = scenario
         g = scenario.gravity
         self.arms = tuple(ArmModel.from_params(a, g, link_mass_scale) for a in scenario.arms)
@@ -79,11 +86,13 @@ class DualArmSystem:
     # ---- kinematics -------------------------------------------------------------------------
     def end_effector_poses(self, z: np.ndarray) -> np.ndarray:
         """(..., 2, 3) end-effector poses [x, y, φ] for object pose z."""
-        return self.grasp.end_effector_poses(z)
+        return self.grasp.end_effector_poses(vec("z", z, 3))
 
     def object_pose(self, q: np.ndarray, arm: int = 0) -> np.ndarray:
         """(..., 3) object pose implied by arm ``arm``'s (0 or 1) forward kinematics."""
-        q = np.asarray(q, dtype=float)
+        q = vec("q", q, 6)
+        if arm not in (0, 1):
+            raise ValueError(f"arm must be 0 or 1, got {arm!r}")
         pose = self.arms[arm].forward_kinematics(q[..., 3 * arm : 3 * arm + 3])
         th = pose[..., 2] - self.grasp.angles[arm]
         px, py = self.grasp.points[arm]
@@ -99,7 +108,7 @@ class DualArmSystem:
         ------
         UnreachableError : an arm cannot reach the pose, or reaches it only at a singularity.
         """
-        z = np.asarray(z, dtype=float)
+        z = vec("z", z, 3)
         ee = self.end_effector_poses(z)
         parts = []
         for i, arm in enumerate(self.arms):
@@ -141,12 +150,13 @@ class DualArmSystem:
                 best = int(np.argmax(margin))
                 if margin[best] < 0:
                     arm, jj = divmod(j, 3)
+                    near = cands[int(np.argmin(np.abs(cands - self.joint_min[j])))]
+                    _, lo, hi = distinct(near, self.joint_min[j], self.joint_max[j])
                     raise UnreachableError(
                         arm + 1,
                         z0,
                         f"start pose outside the joint limits: θ_{arm + 1}{jj + 1} = "
-                        f"{q_raw[j]:.4g} rad (mod 2π) has no value in "
-                        f"[{self.joint_min[j]:g}, {self.joint_max[j]:g}]",
+                        f"{q_raw[j]:.6g} rad (mod 2π) has no value in [{lo}, {hi}]",
                     )
                 q[j] = cands[best]
             self._start_q = q
@@ -168,9 +178,9 @@ class DualArmSystem:
         -------
         q : (..., 6)
         """
-        z = np.asarray(z, dtype=float)
+        z = vec("z", z, 3)
         q = self.raw_joint_angles(z)
-        ref = self.start_configuration if reference is None else np.asarray(reference, float)
+        ref = self.start_configuration if reference is None else vec("reference", reference, 6)
         if z.ndim == 2 and len(z):
             q[0] = _nearest(q[0], ref)
             q = np.unwrap(q, axis=0)
@@ -188,16 +198,16 @@ class DualArmSystem:
             j = int(np.argmax(out[k] if out.ndim > 1 else out))
             arm, jj = divmod(j, 3)
             qk = q[k] if q.ndim > 1 else q
+            v, lo, hi = distinct(qk[j], self.joint_min[j], self.joint_max[j])
             raise UnreachableError(
                 arm + 1,
                 _pose_at(z, k),
-                f"joint limit: θ_{arm + 1}{jj + 1} = {qk[j]:.4g} rad outside "
-                f"[{self.joint_min[j]:g}, {self.joint_max[j]:g}]",
+                f"joint limit: θ_{arm + 1}{jj + 1} = {v} rad outside [{lo}, {hi}]",
             )
 
     def jacobians(self, q: np.ndarray) -> np.ndarray:
         """(..., 2, 3, 3) end-effector Jacobian J_i of each arm."""
-        q = np.asarray(q, dtype=float)
+        q = vec("q", q, 6)
         return np.stack([self.arms[i].jacobian(q[..., 3 * i : 3 * i + 3]) for i in range(2)], -3)
 
     def jacobian_B(self, q: np.ndarray) -> np.ndarray:
@@ -211,9 +221,13 @@ class DualArmSystem:
 
         ``q`` (joint angles at z) is computed by inverse kinematics when not given.
         """
-        z, zd = np.asarray(z, dtype=float), np.asarray(zd, dtype=float)
+        z, zd = vec("z", z, 3), vec("zd", zd, 3)
         if q is None:
+            batch(z=z, zd=zd)
             q = self.joint_angles(z)
+        else:
+            q = vec("q", q, 6)
+            batch(z=z, zd=zd, q=q)
         J = self.jacobians(q)
         r = self.grasp.offsets(z)
         thd = zd[..., 2]
@@ -237,7 +251,8 @@ class DualArmSystem:
         self, q: np.ndarray, qd: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H (..., 6, 6), C (..., 6, 6), G (..., 6) of both arms (eq. 2), block-diagonal."""
-        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        q, qd = vec("q", q, 6), vec("qd", qd, 6)
+        batch(q=q, qd=qd)
         Hs, Cs, Gs = [], [], []
         for i, arm in enumerate(self.arms):
             qi, qdi = q[..., 3 * i : 3 * i + 3], qd[..., 3 * i : 3 * i + 3]
@@ -250,11 +265,13 @@ class DualArmSystem:
         self, z: np.ndarray, zd: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """H_z (..., 3, 3), C_z (..., 3, 3), g_z (..., 3) of eq. 3."""
+        z, zd = vec("z", z, 3), vec("zd", zd, 3)
+        batch(z=z, zd=zd)
         return self.body.dynamics(z, zd)
 
     def grasp_matrix(self, z: np.ndarray) -> np.ndarray:
         """E : (..., 3, 6), F_z = E F."""
-        return self.grasp.grasp_matrix(z)
+        return self.grasp.grasp_matrix(vec("z", z, 3))
 
     def reduced_dynamics(
         self, z: np.ndarray, zd: np.ndarray, q: np.ndarray | None = None
@@ -264,7 +281,7 @@ class DualArmSystem:
         Returns a dict with q, qd, A, B, H, C, G, J_B, E, Hz, Cz, gz and the reduced
         ``M`` (..., 3, 3) and ``h`` (..., 3) such that M z̈ + h = Aᵀ τ.
         """
-        z, zd = np.asarray(z, dtype=float), np.asarray(zd, dtype=float)
+        z, zd = vec("z", z, 3), vec("zd", zd, 3)
         if q is None:
             q = self.joint_angles(z)
         A, B = self.velocity_maps(z, zd, q)
@@ -306,7 +323,8 @@ class DualArmSystem:
         F = E⁺ F_z (eq. 4), then τ = H q̈ + C q̇ + G + J_Bᵀ F (eq. 2). With ``return_wrench``
         also returns F (..., 6).
         """
-        zdd = np.asarray(zdd, dtype=float)
+        z, zd, zdd = vec("z", z, 3), vec("zd", zd, 3), vec("zdd", zdd, 3)
+        batch(z=z, zd=zd, zdd=zdd)
         d = self.reduced_dynamics(z, zd, q)
         qdd = (d["A"] @ zdd[..., None] + d["B"] @ np.asarray(zd, float)[..., None])[..., 0]
         Fz = (d["Hz"] @ zdd[..., None] + d["Cz"] @ np.asarray(zd, float)[..., None])[..., 0]
@@ -327,8 +345,11 @@ class DualArmSystem:
 
         ``friction`` (6,) viscous joint friction [N m s/rad] adds -friction * q̇ to τ.
         """
+        z, zd, tau = vec("z", z, 3), vec("zd", zd, 3), vec("tau", tau, 6)
+        batch(z=z, zd=zd, tau=tau)
+        if friction is not None:
+            friction = vec("friction", friction, 6)
         d = self.reduced_dynamics(z, zd, q)
-        tau = np.asarray(tau, dtype=float)
         if friction is not None:
             tau = tau - np.asarray(friction, float) * d["qd"]
         At = np.swapaxes(d["A"], -1, -2)
@@ -340,6 +361,8 @@ class DualArmSystem:
 
     def contact_frame_wrenches(self, z: np.ndarray, F: np.ndarray) -> np.ndarray:
         """(..., 2, 3) each arm's wrench as (normal f, tangential λ, moment m) [N, N, N m]."""
+        z, F = vec("z", z, 3), vec("F", F, 6)
+        batch(z=z, F=F)
         return self.grasp.contact_frame(z, F)
 
 

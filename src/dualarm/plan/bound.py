@@ -46,7 +46,7 @@ import numpy as np
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.problem import is_rest_to_rest
-from dualarm.scenario import Scenario, as_array
+from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import ClosedLoop, simulate
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -281,7 +281,7 @@ def _static_check(s: np.ndarray, c: np.ndarray, tmax: np.ndarray) -> None:
 
 
 def time_optimal_bound(
-    scenario: Scenario,
+    scenario: Scenario | str,
     grid_points: int = 1000,
     check_points: int = 20001,
     *,
@@ -303,6 +303,7 @@ def time_optimal_bound(
         singular;
     DualArmError : the task is not rest-to-rest, or bad arguments.
     """
+    scenario = as_scenario(scenario)
     if not is_rest_to_rest(scenario):
         raise DualArmError(
             "the time-optimal bound needs a rest-to-rest task "

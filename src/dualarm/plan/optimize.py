@@ -13,7 +13,7 @@ from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
 from dualarm.plan.search import bisect, exact
-from dualarm.scenario import Scenario, load_scenario
+from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop
 from dualarm.version import __version__
 
@@ -65,7 +65,7 @@ def optimize(
     ------
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
     """
-    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    sc = as_scenario(scenario)
     if method not in METHODS:
         raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     if loop is None:

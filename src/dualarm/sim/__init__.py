@@ -2,6 +2,14 @@
 users rely on. Everything else in ``dualarm.sim`` (the compiled kernels, their packed layout) is
 internal to this layer (docs/architecture.md)."""
 
+from dualarm.sim.constraints import (
+    CONSTRAINTS,
+    FAILURE_PENALTY,
+    Binding,
+    Margins,
+    margins_of,
+    rollout_margins,
+)
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
 from dualarm.sim.simulate import (
     BatchMargins,
@@ -13,6 +21,12 @@ from dualarm.sim.simulate import (
 )
 
 __all__ = [
+    "CONSTRAINTS",
+    "FAILURE_PENALTY",
+    "Binding",
+    "Margins",
+    "margins_of",
+    "rollout_margins",
     "DIVERGED",
     "OK",
     "SINGULAR",

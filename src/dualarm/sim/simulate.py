@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numba
 import numpy as np
@@ -16,8 +17,9 @@ import numpy as np
 from dualarm.errors import SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.system import DualArmSystem
-from dualarm.scenario import Scenario, as_array
+from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
+from dualarm.sim.constraints import Margins, rollout_margins
 from dualarm.sim.plant import control_steps, friction, noise_sequence
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -64,6 +66,7 @@ class Rollout:
     tau (N, 6) controller output [N m] (the command in effect); tau_applied (N, 6) after
     saturation; wrench (N, 6) each arm's wrench on the object (f_x, f_y, m) in the base frame;
     contact (N, 2, 3) the same as (normal f, tangential λ, moment m); V (N,) eq. 13.
+    ``margins`` and ``feasible`` are its verdict under eq. 19 (:mod:`dualarm.sim.constraints`).
     """
 
     scenario: str
@@ -97,6 +100,24 @@ class Rollout:
     def completed(self) -> bool:
         """True when the run reached its end time."""
         return self.status_code == kernels.OK
+
+    @cached_property
+    def margins(self) -> Margins:
+        """The constraint margins of eq. 19 over every recorded sample."""
+        return rollout_margins(self)
+
+    @property
+    def covers_motion(self) -> bool:
+        """True when the samples reach the end of the reference (not cut short by ``t_end``)."""
+        return len(self.t) > 0 and self.t[-1] >= self.trajectory.breaks[-1] - 1e-9 * max(
+            1.0, abs(self.trajectory.breaks[-1])
+        )
+
+    @property
+    def feasible(self) -> bool:
+        """True when the run completed the whole motion inside every limit of eq. 19 (a run
+        stopped before the reference's end is not a verdict on the motion)."""
+        return self.completed and self.covers_motion and self.margins.feasible
 
     def grasp_summary(self) -> dict[str, list[float]]:
         """Per contact: the smallest normal force [N] (negative: the arm pulls on the object,
@@ -371,7 +392,7 @@ def warm_up(scenario: Scenario) -> float:
 
 
 def simulate_batch(
-    scenario: Scenario,
+    scenario: Scenario | str,
     trajectories: Sequence[Trajectory],
     *,
     t_end: Sequence[float] | float | None = None,
@@ -380,8 +401,10 @@ def simulate_batch(
 ) -> list[Rollout]:
     """Simulate a batch of references in parallel; one :class:`Rollout` each.
 
-    ``closed_loop``: the scenario's :class:`ClosedLoop` when the caller already built it.
+    ``scenario``: a :class:`Scenario`, a built-in name or a TOML path; ``closed_loop``: the
+    scenario's :class:`ClosedLoop` when the caller already built it.
     """
+    scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
     loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
     bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
     assert rec is not None
@@ -420,7 +443,7 @@ def simulate_batch(
 
 
 def simulate(
-    scenario: Scenario,
+    scenario: Scenario | str,
     trajectory: Trajectory,
     *,
     t_end: float | None = None,

@@ -87,6 +87,11 @@ class Trajectory:
     breaks: np.ndarray
     coefs: np.ndarray
 
+    def __post_init__(self) -> None:
+        breaks, coefs = _checked_pieces(self.breaks, self.coefs)
+        object.__setattr__(self, "breaks", breaks)
+        object.__setattr__(self, "coefs", coefs)
+
     @property
     def t0(self) -> float:
         return float(self.breaks[0])
@@ -123,6 +128,28 @@ class Trajectory:
 
     def __call__(self, t: np.ndarray | float) -> np.ndarray:
         return self.evaluate(t)[0]
+
+
+def _checked_pieces(breaks: object, coefs: object) -> tuple[np.ndarray, np.ndarray]:
+    """Breaks (P+1,) finite and strictly increasing, coefficients (P, 3, K) finite, as float
+    arrays; ValueError naming the argument otherwise."""
+    try:
+        b = np.asarray(breaks, dtype=float)
+        c = np.asarray(coefs, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("Trajectory breaks and coefs must be numeric arrays") from None
+    if b.ndim != 1 or len(b) < 2:
+        raise ValueError(f"Trajectory breaks must have shape (P+1,) with P >= 1, got {b.shape}")
+    if not np.all(np.isfinite(b)) or not np.all(np.diff(b) > 0):
+        raise ValueError(f"Trajectory breaks must be finite and strictly increasing, got {b}")
+    if c.ndim != 3 or c.shape[0] != len(b) - 1 or c.shape[1] != 3 or c.shape[2] < 1:
+        raise ValueError(
+            f"Trajectory coefs must have shape (P, 3, K) = ({len(b) - 1}, 3, K >= 1) for "
+            f"{len(b)} breaks, got {c.shape}"
+        )
+    if not np.all(np.isfinite(c)):
+        raise ValueError("Trajectory coefs must be finite")
+    return b, c
 
 
 def polynomial_trajectory(
