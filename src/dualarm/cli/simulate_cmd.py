@@ -78,9 +78,7 @@ def simulate(
         say(f"  margin {k:15s} {v: .6f}")
     if b is not None:
         say(f"  binding: {b.describe()}")
-    say(
-        f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]"
-    )
+    say(f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]")
     g = ro.grasp_summary()
     f1, f2 = g["min_normal_force"]
     say(

@@ -55,8 +55,11 @@ class Binding:
         # the magnitude against a symmetric limit, the value itself against an angle bound
         mag = self.value if self.kind == "joint_angle" else abs(self.value)
         _, limit = distinct(mag, self.limit, digits=5)
-        value = distinct(self.value, self.limit if self.kind == "joint_angle" else
-                         np.copysign(self.limit, self.value), digits=5)[0]
+        value = distinct(
+            self.value,
+            self.limit if self.kind == "joint_angle" else np.copysign(self.limit, self.value),
+            digits=5,
+        )[0]
         return (
             f"{self.kind.replace('_', ' ')} of arm {self.arm} joint {self.joint} at "
             f"t = {self.time:.4g} s: {value} {unit} (limit "
