@@ -16,14 +16,21 @@ from dualarm.errors import (
     UnreachableError,
 )
 from dualarm.model import DualArmSystem
-from dualarm.scenario import Scenario, load_scenario
-from dualarm.trajectory import Trajectory, polynomial_trajectory, task_trajectory
+from dualarm.scenario import Scenario, as_scenario, load_scenario
+from dualarm.trajectory import (
+    Trajectory,
+    polynomial_trajectory,
+    reference_trajectory,
+    task_trajectory,
+)
 from dualarm.version import __version__
 
 _LAZY = {
     "simulate": "dualarm.sim.simulate",
     "simulate_batch": "dualarm.sim.simulate",
     "Rollout": "dualarm.sim.simulate",
+    "RobotPlan": "dualarm.sim.robot_plan",
+    "robot_plan": "dualarm.sim.robot_plan",
     "optimize": "dualarm.plan.optimize",
     "PlanResult": "dualarm.plan.result",
     "time_optimal_bound": "dualarm.plan.bound",
@@ -35,6 +42,7 @@ __all__ = [
     "InfeasibleError",
     "OutputError",
     "PlanResult",
+    "RobotPlan",
     "Rollout",
     "Scenario",
     "ScenarioError",
@@ -42,9 +50,12 @@ __all__ = [
     "Trajectory",
     "UnreachableError",
     "__version__",
+    "as_scenario",
     "load_scenario",
     "optimize",
     "polynomial_trajectory",
+    "reference_trajectory",
+    "robot_plan",
     "simulate",
     "simulate_batch",
     "task_trajectory",

@@ -9,6 +9,7 @@ included (:class:`dualarm.cli.usage.OneLineErrors`); ``--debug`` shows the trace
 from __future__ import annotations
 
 import functools
+import re
 from collections.abc import Callable
 from typing import Annotated, Any
 
@@ -17,7 +18,7 @@ import typer
 from dualarm.cli.output import silence_stdout
 from dualarm.cli.usage import EXIT_CODES, OneLineErrors
 
-__all__ = ["EXIT_CODES", "app", "check_kind", "guarded", "scenario_app"]
+__all__ = ["EXIT_CODES", "app", "check_kind", "file_tag", "guarded", "scenario_app"]
 from dualarm.errors import DualArmError
 
 app = typer.Typer(
@@ -84,6 +85,13 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             )
 
     return wrapper
+
+
+def file_tag(*parts: object) -> str:
+    """A file-name prefix from its parts (scenario, kind, ...): ``paper_quintic_``; characters
+    other than letters, digits, ``.``, ``-`` become ``_``."""
+    text = "_".join(str(p) for p in parts if str(p))
+    return re.sub(r"[^A-Za-z0-9.-]+", "_", text) + "_"
 
 
 def check_kind(kind: str) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -15,9 +14,11 @@ from dualarm.cli.common import (
     ScenarioOpt,
     app,
     check_kind,
+    file_tag,
     guarded,
 )
 from dualarm.cli.output import say
+from dualarm.cli.simulate_cmd import EXPORT_HELP, RateOpt
 from dualarm.errors import DualArmError
 
 
@@ -34,16 +35,21 @@ def optimize(
             "dynamics; the only loop of exact).",
         ),
     ] = None,
-    seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="GA seed (an integer >= 0).")] = 0,
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    export: Annotated[Path | None, typer.Option("--export", help=EXPORT_HELP)] = None,
+    rate: RateOpt = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19."""
+    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
+    when no duration inside optimizer.duration_bounds is feasible."""
+    import numpy as np
+
     from dualarm.plan.optimize import METHODS
-    from dualarm.plan.optimize import optimize as run_opt
     from dualarm.report.export import write_json_atomic
+    from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
 
     check_kind(trajectory)
@@ -51,58 +57,60 @@ def optimize(
         raise DualArmError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
     if loop is not None and loop not in ("closed", "open"):
         raise DualArmError(f"--loop must be closed or open, got {loop!r}")
+    if rate is not None and not (np.isfinite(rate) and rate > 0):
+        raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     sc = load_scenario(scenario)
-    if method == "ga":
-        res = _ga_with_progress(sc, trajectory, loop, seed)
-    else:
-        res = run_opt(sc, trajectory, method, loop, seed)
+    res = _run_with_progress(sc, trajectory, method, loop, seed)
+    for n in res.notes:
+        if n.startswith("warning: "):
+            say(f"dualarm: {n}", err=True)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(json_path, res.to_dict())
+    if export:
+        write_plan_csv(export, res.plan(rate))
     if plots:
-        _result_figures(sc, res, plots)
+        _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, method))
+    n = res.evaluations
     say(
         f"{sc.name} {trajectory} {method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
-        f"[{res.evaluations} evaluations, {res.wall_time:.2f} s]"
+        f"[{n} evaluation{'' if n == 1 else 's'}, {res.wall_time:.2f} s]"
     )
     if res.binding:
         say(f"  binding: {res.binding.describe()}")
-    for n in res.notes:
-        say(f"  note: {n}")
+    for note in res.notes:
+        say(f"  note: {note}")
     say("  " + res.polynomial_text().replace("\n", "\n  "))
+    if export:
+        say(f"  plan: {export}")
 
 
-def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> Any:
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
+def _run_with_progress(sc: Any, trajectory: str, method: str, loop: str | None, seed: int) -> Any:
+    """The search, with a transient progress bar on stderr for the GA and the bisection."""
+    from dualarm.cli.progress import search_progress
     from dualarm.plan.optimize import optimize as run_opt
+    from dualarm.plan.search import bisect_rounds
 
-    total = sc.optimizer.max_generations + 1
-    with Progress(
-        TextColumn("GA {task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} generations"),
-        TimeElapsedColumn(),
-        transient=True,
-        disable=not sys.stderr.isatty(),
-    ) as progress:
-        task = progress.add_task(f"{sc.name} {trajectory}", total=total)
-
-        def cb(stats: Any) -> None:
-            progress.update(
-                task,
-                completed=stats.generation + 1,
-                description=f"{sc.name} {trajectory} best {stats.best:.5g} s",
-            )
-
-        return run_opt(sc, trajectory, "ga", loop, seed, callback=cb)
+    if method == "exact":
+        return run_opt(sc, trajectory, method, loop, seed)
+    if method == "ga":
+        label, unit, total = (
+            f"GA {sc.name} {trajectory}",
+            "generations",
+            sc.optimizer.max_generations + 1,
+        )
+    else:
+        lo, hi = sc.optimizer.duration_bounds
+        label, unit, total = f"bisect {sc.name} {trajectory}", "rounds", bisect_rounds(lo, hi, 1e-6)
+    with search_progress(label, unit, total) as cb:
+        return run_opt(sc, trajectory, method, loop, seed, callback=cb)
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
     from dualarm.report.figures import convergence_figure, rollout_figures
     from dualarm.sim.simulate import simulate as run_sim
 
-    ro = run_sim(sc, res.reference)
+    ro = run_sim(sc, res.reference, closed_loop=res.closed_loop)
     files = rollout_figures(
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )

@@ -20,7 +20,7 @@ from dualarm.cli.output import say
 @guarded
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out"),
-    seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="GA seed (an integer >= 0).")] = 0,
     scenario: Annotated[
         list[str] | None,
         typer.Option("--scenario", "-s", help="Scenario(s) to run (default: paper and realistic)."),

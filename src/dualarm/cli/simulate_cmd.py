@@ -1,9 +1,9 @@
-"""``dualarm simulate``: the closed loop for one duration, its verdict and outputs."""
+"""``dualarm simulate``: the closed loop for one reference, its verdict and outputs."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -11,86 +11,187 @@ import typer
 from dualarm.cli.common import (
     EXIT_CODES,
     DebugOpt,
-    KindOpt,
     ScenarioOpt,
     app,
     check_kind,
+    file_tag,
     guarded,
 )
 from dualarm.cli.output import say
+from dualarm.errors import DualArmError
+
+MIN_STEPS = 10
+"""Fewest simulation steps a --duration may span."""
+
+EXPORT_HELP = (
+    "Write the plan a robot controller loads as CSV: columns t, x, y, theta, dx, dy, dtheta, "
+    "ddx, ddy, ddtheta, then q_i_j, dq_i_j, ddq_i_j and tau_i_j (arm i, joint j); SI units "
+    "(s, m, rad, m/s, rad/s, m/s², rad/s², N m; README 'Exported plans')."
+)
+RateOpt = Annotated[
+    float | None,
+    typer.Option("--rate", help="Rows per second of --export [Hz] (default 1/dt)."),
+]
 
 
 @app.command(epilog=EXIT_CODES)
 @guarded
 def simulate(
-    duration: Annotated[float, typer.Option("--duration", "-T", help="Motion time T_f [s].")],
-    trajectory: KindOpt = "quintic",
+    duration: Annotated[
+        float | None, typer.Option("--duration", "-T", help="Motion time T_f [s].")
+    ] = None,
+    trajectory: Annotated[
+        str | None,
+        typer.Option("--trajectory", "-t", help="Reference polynomial: cubic or quintic."),
+    ] = None,
+    reference: Annotated[
+        Path | None,
+        typer.Option(
+            "--reference",
+            help="Run your own object motion instead: a CSV with columns t,x,y,theta "
+            "(optional dx,dy,dtheta and ddx,ddy,ddtheta), interpolated by a C2 spline.",
+        ),
+    ] = None,
     scenario: ScenarioOpt = "paper",
     t_end: Annotated[
-        float | None, typer.Option("--t-end", help="Simulate until this time [s] (default T_f).")
+        float | None,
+        typer.Option("--t-end", help="Simulate until this time [s], at least T_f (default T_f)."),
     ] = None,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write a summary JSON.")] = None,
     csv_path: Annotated[
         Path | None, typer.Option("--csv", help="Write every sample as CSV.")
     ] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    export: Annotated[Path | None, typer.Option("--export", help=EXPORT_HELP)] = None,
+    rate: RateOpt = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Simulate the closed loop (controller eq. 12 driving the plant) for one duration."""
-    from dualarm.plan.constraints import rollout_margins
-    from dualarm.report.export import rollout_csv, write_json_atomic
-    from dualarm.report.summary import rollout_summary
+    """Simulate the closed loop (controller eq. 12 driving the plant) for one reference: the
+    scenario's cubic or quintic of duration T_f, or your own motion (--reference). Prints the
+    verdict under eq. 19 and exits 1 when the run breaks a limit."""
+    from dualarm.cli.progress import LONG_SIMULATION_STEPS, spinner
     from dualarm.scenario import load_scenario
+    from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
-    from dualarm.trajectory import task_trajectory
 
-    check_kind(trajectory)
     sc = load_scenario(scenario)
-    tr = task_trajectory(sc, trajectory, duration)
-    ro = run_sim(sc, tr, t_end=t_end)
-    m = rollout_margins(ro)
-    feasible = m.feasible
+    tr, label = _reference(sc, duration, trajectory, reference)
+    T = tr.duration
+    if t_end is not None and not (np.isfinite(t_end) and t_end >= tr.breaks[-1] - 1e-12):
+        raise DualArmError(
+            f"--t-end {t_end:g} s ends before the motion does (T_f = {T:g} s): a shorter run "
+            "cannot judge the motion; give --t-end >= T_f, or leave it out"
+        )
+    if rate is not None and not (np.isfinite(rate) and rate > 0):
+        raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
+    loop = ClosedLoop(sc)
+    steps = ((t_end if t_end is not None else tr.breaks[-1]) - tr.t0) / loop.dt
+    with spinner(
+        f"simulating {sc.name} {label}: {steps:,.0f} steps", steps > LONG_SIMULATION_STEPS
+    ):
+        ro = run_sim(sc, tr, t_end=t_end, closed_loop=loop)
+    m = ro.margins
     b = m.binding if m.completed else None
-
     # files first: a closed stdout (a pager, `| head`) must not lose them
+    _write_files(sc, ro, loop, T, json_path, csv_path, export, rate)
+    figures = _figures(sc, ro, plots, b)
+    verdict = "feasible" if ro.feasible else f"INFEASIBLE ({_why(ro)})"
+    say(f"{sc.name} {label} T_f = {T:g} s: {verdict}")
+    for k, v in m.by_kind.items():
+        say(f"  margin {k:15s} {v: .6f}")
+    if b is not None:
+        say(f"  binding: {b.describe()}")
+    if len(ro.t):
+        err = np.abs(ro.e_p).max(axis=0).round(9).tolist()
+        say(f"  max |tracking error| = {err} [m, m, rad]")
+        f1, f2 = ro.grasp_summary()["min_normal_force"]
+        pulls = (
+            "  (an arm pulls: the grasp must hold by adhesion, or add a squeeze with "
+            "[controller] internal_force)"
+        )
+        say(
+            f"  grasp: smallest normal force f1 = {f1:.3g} N, f2 = {f2:.3g} N"
+            + (pulls if min(f1, f2) < 0 else "")
+        )
+    if figures:
+        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+    if export:
+        say(f"  plan: {export}")
+    if not ro.feasible:
+        raise typer.Exit(1)
+
+
+def _reference(
+    sc: Any, duration: float | None, kind: str | None, reference: Path | None
+) -> tuple[Any, str]:
+    """The reference to run and its label, from exactly one of --duration and --reference."""
+    from dualarm.trajectory import reference_trajectory, task_trajectory
+
+    if (duration is None) == (reference is None):
+        raise DualArmError("give exactly one of --duration T or --reference FILE.csv")
+    if reference is not None:
+        if kind is not None:
+            raise DualArmError("--trajectory names a polynomial: leave it out with --reference")
+        return reference_trajectory(reference, sc), f"reference {reference.name}"
+    kind = kind or "quintic"
+    check_kind(kind)
+    assert duration is not None
+    if not (np.isfinite(duration) and duration > 0):
+        raise DualArmError(f"--duration must be a finite number > 0 s, got {duration:g}")
+    dt = sc.simulation.dt
+    if duration < MIN_STEPS * dt:
+        raise DualArmError(
+            f"--duration {duration:g} s is shorter than {MIN_STEPS} simulation steps of "
+            f"simulation.dt = {dt:g} s"
+        )
+    return task_trajectory(sc, kind, duration), kind
+
+
+def _why(ro: Any) -> str:
+    if not ro.completed:
+        return ro.status
+    return "a limit of eq. 19 is broken"
+
+
+def _write_files(
+    sc: Any,
+    ro: Any,
+    loop: Any,
+    T: float,
+    json_path: Path | None,
+    csv_path: Path | None,
+    export: Path | None,
+    rate: float | None,
+) -> None:
+    from dualarm.report.export import rollout_csv, write_json_atomic
+    from dualarm.report.plan_export import write_plan_csv
+    from dualarm.report.summary import rollout_summary
+    from dualarm.sim import robot_plan
+
+    m = ro.margins
     if json_path:
+        b = m.binding if m.completed else None
         summary = rollout_summary(
             ro,
             sc.name,
-            trajectory,
-            duration,
-            feasible=feasible,
+            ro.trajectory.kind,
+            T,
+            feasible=ro.feasible,
             margins=m.by_kind,
             binding=b.to_dict() if b else None,
         )
         write_json_atomic(json_path, summary)
     if csv_path:
         rollout_csv(ro, csv_path)
-    if plots:
-        from dualarm.report.figures import rollout_figures
+    if export:
+        write_plan_csv(export, robot_plan(loop, ro.trajectory, rate))
 
-        figures = rollout_figures(ro, str(plots), binding=b.to_dict() if b else None)
-    say(
-        f"{sc.name} {trajectory} T_f = {duration:g} s: "
-        f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
-    )
-    for k, v in m.by_kind.items():
-        say(f"  margin {k:15s} {v: .6f}")
-    if b is not None:
-        say(f"  binding: {b.describe()}")
-    say(f"  max |tracking error| = {np.abs(ro.e_p).max(axis=0).round(9).tolist()} [m, m, rad]")
-    g = ro.grasp_summary()
-    f1, f2 = g["min_normal_force"]
-    say(
-        f"  grasp: smallest normal force f1 = {f1:.3g} N, f2 = {f2:.3g} N"
-        + (
-            "  (an arm pulls: the grasp must hold by adhesion, or add a squeeze with "
-            "[controller] internal_force)"
-            if min(f1, f2) < 0
-            else ""
-        )
-    )
-    if plots:
-        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
-    if not ro.completed:
-        raise typer.Exit(1)
+
+def _figures(sc: Any, ro: Any, plots: Path | None, b: Any) -> list[str]:
+    """The rollout's figures in ``plots``, named after the scenario and the reference kind."""
+    if not plots:
+        return []
+    from dualarm.report.figures import rollout_figures
+
+    tag = file_tag(sc.name, ro.trajectory.kind)
+    return rollout_figures(ro, str(plots), prefix=tag, binding=b.to_dict() if b else None)

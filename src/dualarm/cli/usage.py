@@ -4,13 +4,19 @@ the exit codes every command's help states."""
 
 from __future__ import annotations
 
+import importlib
 import sys
 from collections.abc import Sequence
 from typing import Any
 
-import click
 import typer
 from typer.core import TyperGroup
+
+# the click that typer runs on (recent typer versions carry their own copy of it)
+_click = importlib.import_module(typer.BadParameter.__module__)
+ClickException = _click.ClickException
+NoArgsIsHelpError = getattr(_click, "NoArgsIsHelpError", ())
+Abort = typer.Abort
 
 EXIT_CODES = (
     "Exit codes: 0 success; 1 no feasible answer, or the simulated run breaks a limit of "
@@ -20,16 +26,18 @@ EXIT_CODES = (
 """The exit codes, as each command's help ends."""
 
 
-def usage_line(exc: click.ClickException) -> str:
+def usage_line(exc: Any) -> str:
     """One line for a click error: the command, click's message, where the help is."""
     message = " ".join(exc.format_message().split())
+    names = []
     ctx = getattr(exc, "ctx", None)
-    if ctx is None:
+    while ctx is not None and ctx.parent is not None:  # the root is the program itself
+        names.insert(0, ctx.info_name)
+        ctx = ctx.parent
+    if not names:
         return message
-    path = ctx.command_path.split()[1:]  # without the program name
-    where = f"{' '.join(path)}: " if path else ""
-    hint = f" (see dualarm {' '.join(path)} --help)".replace("  ", " ")
-    return f"{where}{message}{hint}"
+    command = " ".join(names)
+    return f"{command}: {message} (see dualarm {command} --help)"
 
 
 class OneLineErrors(TyperGroup):
@@ -47,13 +55,13 @@ class OneLineErrors(TyperGroup):
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        except click.exceptions.NoArgsIsHelpError as exc:
+        except NoArgsIsHelpError as exc:
             typer.echo(exc.ctx.get_help())
             sys.exit(2)
-        except click.ClickException as exc:
+        except ClickException as exc:
             typer.echo(f"dualarm: error: {usage_line(exc)}", err=True)
             sys.exit(exc.exit_code if exc.exit_code else 2)
-        except click.exceptions.Abort:
+        except Abort:
             typer.echo("dualarm: interrupted", err=True)
             sys.exit(130)
         sys.exit(rv if isinstance(rv, int) else 0)

@@ -45,7 +45,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.constraints import rollout_margins
-from dualarm.plan.problem import is_rest_to_rest
+from dualarm.plan.problem import check_motion, is_rest_to_rest
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import ClosedLoop, simulate
 from dualarm.trajectory.polynomial import Trajectory
@@ -319,8 +319,7 @@ def time_optimal_bound(
     tmax, vmax = limits[3], limits[2]
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
-    if not np.any(delta):
-        raise DualArmError("the task's start and goal coincide: there is no path to time")
+    check_motion(scenario)
     s = np.linspace(0.0, 1.0, int(grid_points))
     coeffs = path_coefficients(loop, s, check_limits=True)
     _static_check(s, coeffs[2], tmax)

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
+from dualarm.plan.preflight import check_bounds, check_seed
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
 from dualarm.plan.search import bisect, exact
@@ -44,7 +46,7 @@ def optimize(
     *,
     bounds: tuple[float, float] | None = None,
     tol: float = 1e-6,
-    callback: Callable[[GenerationStats], None] | None = None,
+    callback: Callable[[Any], None] | None = None,
     closed_loop: ClosedLoop | None = None,
 ) -> PlanResult:
     """Shortest feasible duration of the scenario's task with a ``trajectory`` polynomial.
@@ -56,16 +58,21 @@ def optimize(
     loop : "closed" (controller in the loop; default for ga and bisect) or "open" (inverse
         dynamics of the reference; the only loop for exact)
     seed : seeds the GA (the plant's noise has its own seed in the scenario)
+    scenario : a :class:`Scenario`, a built-in name or a TOML path
     bounds : search interval [s]; default the scenario's optimizer.duration_bounds
-    callback : called after each GA generation
+    callback : progress: called with the :class:`GenerationStats` of each GA generation, or
+        the :class:`BisectRound` of each bisection round
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
 
     Raises
     ------
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
+    DualArmError : bad input (method, loop, seed, bounds; exit code 2), checked before any
+        search starts (:mod:`dualarm.plan.preflight`)
     """
     sc = as_scenario(scenario)
+    seed = check_seed(seed)
     if method not in METHODS:
         raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     if loop is None:
@@ -79,6 +86,7 @@ def optimize(
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
+    warnings = tuple(check_bounds(problem, lo, hi, method))
     t_start = time.perf_counter()
     notes: tuple[str, ...] = ()
     history: tuple[GenerationStats, ...] = ()
@@ -91,7 +99,7 @@ def optimize(
             )
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     elif method == "bisect":
-        res = bisect(problem, (lo, hi), tol)
+        res = bisect(problem, (lo, hi), tol, callback=callback)
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     else:
         ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
@@ -112,7 +120,8 @@ def optimize(
         wall_time=wall,
         version=__version__,
         history=history,
-        notes=notes,
+        notes=warnings + notes,
+        closed_loop=problem.closed_loop,
     )
 
 

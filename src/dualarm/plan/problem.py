@@ -12,11 +12,12 @@ Units: s, rad, rad/s, N m.
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm.errors import DualArmError, InfeasibleError, UnreachableError
+from dualarm.errors import DualArmError, InfeasibleError, ScenarioError, UnreachableError
 from dualarm.model.system import DualArmSystem
 from dualarm.plan.constraints import Margins, margins_of
 from dualarm.scenario import Scenario, as_array
@@ -30,8 +31,9 @@ from dualarm.trajectory.polynomial import (
 
 LOOPS = ("closed", "open")
 PROFILE_POINTS = 5001
-"""Grid of the closed-form open loop; grid minima are refined (parabolic fits for the margins,
-bounded scalar maximisation for the exact optimum), so the grid only has to find the peaks."""
+"""Grid of the closed-form open loop; the grid only has to find the peaks: the exact optimum
+polishes each by bounded scalar maximisation, and the margins add true evaluations at those
+peaks and at the parabolic vertices of the grid minima (never an extrapolated value)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,6 +80,7 @@ class PathProfile:
         self.unit = polynomial_trajectory(kind, np.zeros(3), np.ones(3), 1.0)
         self.u = np.linspace(0.0, 1.0, n)
         self.q, self.G, self.D, self.V = self._at(self.u)
+        self._required: list[tuple[float, str, int, float]] | None = None
 
     def _at(self, u: np.ndarray) -> tuple[np.ndarray, ...]:
         s, sd, sdd = (a[:, 0] for a in self.unit.evaluate(u))
@@ -90,19 +93,43 @@ class PathProfile:
         return q, G, tau1 - G, V
 
     def margins(self, T: float) -> Margins:
-        """Open-loop margins at duration T: on the grid, minima refined by parabolic fits."""
-        tau = self.G + self.D / T**2
-        qd = self.V / T
-        m = margins_of(self.u * T, self.q, qd, tau, self.limits)
-        margin = m.margin.copy()
-        for i, vals in (
-            (1, 1.0 - np.abs(qd) / self.limits[2]),
-            (2, 1.0 - np.abs(tau) / self.limits[3]),
-        ):
-            k = np.argmin(vals, axis=0)
-            for j in range(6):
-                margin[i, j] = min(margin[i, j], _parabola_min(vals[:, j], int(k[j])))
-        return Margins(margin, m.time, m.value, self.limits)
+        """Open-loop margins at duration T over true evaluations only: the grid, the polished
+        peaks of :meth:`required_duration` and, per kind and joint, the vertex of the parabola
+        through the grid minimum and its neighbours (evaluated there, not extrapolated). So
+        ``feasible`` holds exactly when T is at least the required duration of every one of
+        these points, and the margins never contradict it."""
+        vals = (
+            1.0 - np.abs(self.V / T) / self.limits[2],
+            1.0 - np.abs(self.G + self.D / T**2) / self.limits[3],
+        )
+        extra = [_vertex(self.u, v[:, j]) for v in vals for j in range(6)]
+        with contextlib.suppress(InfeasibleError):  # none feasible: the grid shows where
+            extra += [u for *_, u in self._peaks()]
+        u_x = np.unique(np.clip(extra, 0.0, 1.0))
+        q_x, G_x, D_x, V_x = self._at(u_x)
+        k = np.clip(np.searchsorted(self.u, u_x), 0, len(self.u) - 1)
+        q_x = q_x + 2 * np.pi * np.round((self.q[k] - q_x) / (2 * np.pi))  # the grid's branch
+        u = np.concatenate([self.u, u_x])
+        q, G, D, V = (
+            np.concatenate(p) for p in ((self.q, q_x), (self.G, G_x), (self.D, D_x), (self.V, V_x))
+        )
+        return margins_of(u * T, q, V / T, G + D / T**2, self.limits)
+
+    def smallest_feasible(self, T: float) -> tuple[float, Margins]:
+        """The smallest duration from T up (by relative steps from 1e-16, doubling) whose own
+        :meth:`margins` are feasible, with those margins: T* computed by
+        :meth:`required_duration` can sit a rounding error below the limit it binds."""
+        for k in range(40):
+            m = self.margins(T)
+            if m.feasible:
+                return T, m
+            if m.margin.min() < -1e-9:  # more than rounding: the evaluations disagree
+                raise DualArmError(
+                    f"internal inconsistency: margins {m.margin.min():.3g} at the required "
+                    f"duration {T:.12g} s"
+                )
+            T = T * (1.0 + 2.0 ** (k - 52))
+        raise DualArmError(f"internal inconsistency: no feasible margins near {T:.12g} s")
 
     def required_duration(self) -> tuple[float, str, int, float]:
         """The smallest feasible T: (T*, kind, joint index 0-5, u at the binding point).
@@ -110,6 +137,16 @@ class PathProfile:
         Raises InfeasibleError when no duration is feasible (the path leaves the joint limits,
         or the static torque alone exceeds a limit).
         """
+        return max(self._peaks(), key=lambda p: p[0])
+
+    def _peaks(self) -> list[tuple[float, str, int, float]]:
+        """(T, kind, joint, u) for every limit kind and joint: where along the path it requires
+        the longest duration, polished (computed once)."""
+        if self._required is None:
+            self._required = self._polished_peaks()
+        return self._required
+
+    def _polished_peaks(self) -> list[tuple[float, str, int, float]]:
         s = self.unit.evaluate(self.u)[0][:, :1]
         _check_path_limits(self.closed_loop.model, self.z0 + self.delta * s, self.q)
         req_tau = _required_torque_T(self.G, self.D, self.limits[3])
@@ -121,14 +158,13 @@ class PathProfile:
                 f"limit {self.limits[3, j]:g} N m"
             )
         req_vel = np.abs(self.V) / self.limits[2]
-        best = (0.0, "torque", 0, 0.0)
+        peaks = []
         for name, req in (("torque", req_tau), ("joint_velocity", req_vel)):
             for j in range(6):
                 k = int(np.argmax(req[:, j]))
                 T, u = self._polish(name, j, k)
-                if T > best[0]:
-                    best = (T, name, j, u)
-        return best
+                peaks.append((T, name, j, u))
+        return peaks
 
     def _polish(self, name: str, j: int, k: int) -> tuple[float, float]:
         """Maximise the required duration of (kind, joint) near grid point k, exactly."""
@@ -162,18 +198,33 @@ def _required_torque_T(G: np.ndarray, D: np.ndarray, tmax: np.ndarray) -> np.nda
     return np.where(np.abs(G) > tmax, np.inf, np.where(room <= 0, np.inf, T))
 
 
-def _parabola_min(v: np.ndarray, k: int) -> float:
-    """Minimum of the parabola through v[k-1], v[k], v[k+1] (v[k] at the ends)."""
+def _vertex(u: np.ndarray, v: np.ndarray) -> float:
+    """Where the parabola through the grid minimum of v and its neighbours has its vertex (the
+    grid point itself at the ends or where the three points are not convex)."""
+    k = int(np.argmin(v))
     if k <= 0 or k >= len(v) - 1:
-        return float(v[k])
+        return float(u[k])
     a, b, c = v[k - 1], v[k], v[k + 1]
     den = a - 2 * b + c
-    if den <= 0:
-        return float(b)
-    return float(b - (a - c) ** 2 / (8 * den))
+    if not den > 0:
+        return float(u[k])
+    return float(u[k] + 0.5 * (u[k + 1] - u[k]) * (a - c) / den)
 
 
 PATH_CHECK_POINTS = 2001
+
+
+def check_motion(scenario: Scenario) -> None:
+    """ScenarioError when a rest-to-rest task's goal is its start: no motion to time, so no
+    shortest duration either (every duration holds the object still)."""
+    t = scenario.task
+    if is_rest_to_rest(scenario) and np.array_equal(as_array(t.start), as_array(t.goal)):
+        raise ScenarioError(
+            scenario.source or scenario.name,
+            "task.goal",
+            f"equals task.start {list(t.start)}: there is no motion to plan (every duration "
+            "holds the object still); move the goal",
+        )
 
 
 def check_path(scenario: Scenario, n: int = PATH_CHECK_POINTS) -> None:
@@ -181,10 +232,12 @@ def check_path(scenario: Scenario, n: int = PATH_CHECK_POINTS) -> None:
 
     Raises
     ------
+    ScenarioError : a rest-to-rest task whose goal is its start (nothing to plan; bad input)
     UnreachableError : the start or goal, or a pose midway, is out of an arm's reach or singular
         (bad input)
     InfeasibleError : the path itself leaves the joint limits, so no duration can be feasible
     """
+    check_motion(scenario)
     system = DualArmSystem(scenario)
     z0, zf = as_array(scenario.task.start), as_array(scenario.task.goal)
     _ = system.start_configuration  # raises when the start is outside the joint limits

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from dualarm.plan.constraints import Binding
+from dualarm.errors import DualArmError
+from dualarm.sim import Binding, ClosedLoop, RobotPlan, robot_plan
 from dualarm.trajectory.polynomial import Trajectory
 
 
@@ -34,6 +35,17 @@ class PlanResult:
     version: str
     history: tuple[Any, ...] = field(default=(), repr=False)
     notes: tuple[str, ...] = ()
+    closed_loop: ClosedLoop | None = field(default=None, repr=False)
+    """The scenario's closed loop the plan was made with (its model gives :meth:`plan`)."""
+
+    def plan(self, rate: float | None = None) -> RobotPlan:
+        """The plan a robot controller loads, sampled at ``rate`` [Hz] (default 1/dt): the
+        object reference, the joint reference of both arms and the feed-forward torque (the
+        controller model's inverse dynamics of the reference), from t = 0 to T_f
+        (:func:`dualarm.sim.robot_plan`; ``optimize --export`` writes it as CSV)."""
+        if self.closed_loop is None:
+            raise DualArmError("this result carries no model to compute its plan from")
+        return robot_plan(self.closed_loop, self.reference, rate)
 
     @property
     def coefficients(self) -> dict[str, list[float]]:

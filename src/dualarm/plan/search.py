@@ -8,6 +8,7 @@ Units: s.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,26 @@ from dualarm.plan.problem import DurationProblem, Evaluation
 
 POINTS_PER_ROUND = 3
 """Interior points evaluated per bisection round, as one batch (parallel in the closed loop)."""
+
+
+@dataclass(frozen=True)
+class BisectRound:
+    """Progress of a bisection: the bracket [lo, hi] [s] after ``round`` rounds, and
+    ``rounds`` the number of rounds it needs in all to reach its tolerance."""
+
+    round: int
+    rounds: int
+    lo: float
+    hi: float
+    evaluations: int
+
+
+def bisect_rounds(lo: float, hi: float, tol: float) -> int:
+    """Rounds a bisection of [lo, hi] needs to reach ``tol`` (each divides the bracket by
+    POINTS_PER_ROUND + 1)."""
+    if hi - lo <= tol:
+        return 0
+    return int(np.ceil(np.log((hi - lo) / tol) / np.log(POINTS_PER_ROUND + 1)))
 
 
 @dataclass(frozen=True)
@@ -31,12 +52,16 @@ class SearchResult:
 
 
 def bisect(
-    problem: DurationProblem, bounds: tuple[float, float], tol: float = 1e-6
+    problem: DurationProblem,
+    bounds: tuple[float, float],
+    tol: float = 1e-6,
+    callback: Callable[[BisectRound], None] | None = None,
 ) -> SearchResult:
     """Shortest feasible T_f in ``bounds`` to within ``tol`` seconds.
 
     Each round evaluates POINTS_PER_ROUND interior points of the bracket [infeasible, feasible]
-    as one batch. Raises InfeasibleError when the upper bound is infeasible.
+    as one batch; ``callback`` gets a :class:`BisectRound` after each. Raises InfeasibleError
+    when the upper bound is infeasible.
     """
     lo, hi = float(bounds[0]), float(bounds[1])
     start = problem.evaluations
@@ -53,6 +78,7 @@ def bisect(
         notes.append(f"the lower bound {lo:g} s is already feasible: the optimum may lie below it")
         return SearchResult(lo, e_lo, problem.evaluations - start, True, tuple(notes))
     best = e_hi
+    total, done = bisect_rounds(lo, hi, tol), 0
     while hi - lo > tol:
         pts = lo + (hi - lo) * np.arange(1, POINTS_PER_ROUND + 1) / (POINTS_PER_ROUND + 1)
         evs = problem.evaluate(pts, stop_on_violation=True)
@@ -68,6 +94,9 @@ def bisect(
                 lo = float(pts[first - 1])
             if any(not f for f in feas[first:]):
                 notes.append(f"feasibility is not monotone inside [{pts[0]:.6g}, {pts[-1]:.6g}] s")
+        done += 1
+        if callback is not None:
+            callback(BisectRound(done, max(total, done), lo, hi, problem.evaluations - start))
     monotone = _check_monotone(problem, best.duration, float(bounds[1]), tol, notes)
     return SearchResult(best.duration, best, problem.evaluations - start, monotone, tuple(notes))
 
@@ -98,7 +127,8 @@ def exact(problem: DurationProblem) -> SearchResult:
     start = problem.evaluations
     prof = problem.profile
     T, kind, joint, u = prof.required_duration()
-    evaluation = Evaluation(T, prof.margins(T))
+    T, margins = prof.smallest_feasible(T)  # its own margins decide: never contradicted
+    evaluation = Evaluation(T, margins)
     notes = (
         f"binding {kind.replace('_', ' ')} of arm {joint // 3 + 1} joint {joint % 3 + 1} "
         f"at u = {u:.6f} (t = {u * T:.6f} s)",

@@ -24,23 +24,28 @@ def rollout_summary(
     binding: Mapping[str, Any] | None,
 ) -> dict[str, Any]:
     """The JSON of ``dualarm simulate --json``: verdict, margins (eq. 19), binding constraint,
-    polynomial coefficients, largest tracking error [m, m, rad] and torque [N m], grasp forces.
+    polynomial coefficients (None for a piecewise reference), largest tracking error
+    [m, m, rad] and torque [N m], grasp forces (None without samples).
     """
     ro = rollout
+    one_piece = len(ro.trajectory.coefs) == 1
+    some = len(ro.t) > 0
     return {
         "scenario": scenario,
         "trajectory": trajectory,
         "duration": duration,
-        "t_end": float(ro.t[-1]),
+        "t_end": float(ro.t[-1]) if some else None,
         "feasible": feasible,
         "status": ro.status,
         "coefficients": dict(
             zip(("x", "y", "theta"), ro.trajectory.coefficients.tolist(), strict=True)
-        ),
+        )
+        if one_piece
+        else None,
         "binding": dict(binding) if binding else None,
         "margins": dict(margins),
-        "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist(),
-        "max_abs_torque": np.abs(ro.tau).max(axis=0).tolist(),
-        "grasp": ro.grasp_summary(),
+        "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist() if some else None,
+        "max_abs_torque": np.abs(ro.tau).max(axis=0).tolist() if some else None,
+        "grasp": ro.grasp_summary() if some else None,
         "version": __version__,
     }

@@ -11,6 +11,7 @@ from dualarm.sim.constraints import (
     rollout_margins,
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
+from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.simulate import (
     BatchMargins,
     ClosedLoop,
@@ -33,8 +34,11 @@ __all__ = [
     "Binding",
     "ClosedLoop",
     "Margins",
+    "RobotPlan",
     "Rollout",
     "margins_of",
+    "plan_times",
+    "robot_plan",
     "rollout_margins",
     "simulate",
     "simulate_batch",

@@ -21,6 +21,7 @@ from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
 from dualarm.sim.constraints import Margins, rollout_margins
 from dualarm.sim.plant import control_steps, friction, noise_sequence
+from dualarm.sim.preflight import check_plant_start, check_record_size
 from dualarm.trajectory.polynomial import Trajectory
 
 LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
@@ -174,6 +175,7 @@ class ClosedLoop:
         self.q_ref = m.start_configuration
         self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
         self.zd_start = as_array(scenario.task.start_velocity)
+        check_plant_start(self)
 
     def noise(self, n_samples: int) -> np.ndarray:
         """(max(n_samples, 1), 12) the plant's measurement noise, or one row of zeros without
@@ -406,6 +408,7 @@ def simulate_batch(
     """
     scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
     loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    check_record_size(loop, trajectories, end_times(trajectories, t_end))
     bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
     assert rec is not None
     out = []

@@ -9,6 +9,7 @@ from dualarm.trajectory.polynomial import (
     polynomial_trajectory,
     task_trajectory,
 )
+from dualarm.trajectory.reference_file import reference_trajectory
 
 __all__ = [
     "POLYNOMIAL_KINDS",
@@ -17,5 +18,6 @@ __all__ = [
     "from_samples",
     "polynomial_coefficients",
     "polynomial_trajectory",
+    "reference_trajectory",
     "task_trajectory",
 ]

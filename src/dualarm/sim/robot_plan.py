@@ -1,0 +1,87 @@
+"""What a robot controller loads: a reference motion sampled at a fixed rate, with the joint
+reference of both arms and the feed-forward torque of the controller's model.
+
+From any :class:`~dualarm.trajectory.polynomial.Trajectory` z_d(t): the object reference z, ż,
+z̈; the joint reference q (inverse kinematics, unwrapped by continuity from the start
+configuration), q̇ = A ż and q̈ = A z̈ + B ż (eq. 1); and τ, the minimum-norm inverse dynamics
+of the reference on the controller's model (eq. 4, 8: the torque the controller of eq. 12
+commands when the plant follows the reference exactly). Rows at t0 + k / rate, the last one at
+the reference's end; ``t`` counts from the start of the motion (the first row is t = 0).
+
+Units: s, m, rad, m/s, rad/s, m/s², rad/s², N m, Hz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from dualarm.errors import SimulationError
+from dualarm.sim.preflight import MAX_RECORD_BYTES
+
+if TYPE_CHECKING:
+    from dualarm.sim.simulate import ClosedLoop
+    from dualarm.trajectory.polynomial import Trajectory
+
+PLAN_FLOATS = 46
+"""Floats per row of a plan: t, z, ż, z̈ (3 each), q, q̇, q̈, τ (6 each)."""
+
+
+@dataclass(frozen=True, eq=False)
+class RobotPlan:
+    """A reference sampled for a robot controller (arrays with one row per sample).
+
+    t (N,) time since the start [s]; z, zd, zdd (N, 3) object pose [m, m, rad], velocity and
+    acceleration; q, qd, qdd (N, 6) joint reference [rad, rad/s, rad/s²], arm 1 joints 1-3
+    then arm 2; tau (N, 6) feed-forward torque [N m]; rate [Hz].
+    """
+
+    t: np.ndarray
+    z: np.ndarray
+    zd: np.ndarray
+    zdd: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    rate: float
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+def plan_times(t0: float, t_end: float, rate: float) -> np.ndarray:
+    """(N,) t0 + k / rate [s] up to ``t_end``, which is always the last sample."""
+    n = int(np.floor((t_end - t0) * rate + 1e-9))
+    t = t0 + np.arange(n + 1, dtype=float) / rate
+    if t_end - t[-1] > 1e-9 / rate:
+        t = np.append(t, t_end)
+    t[-1] = t_end
+    return t
+
+
+def robot_plan(loop: ClosedLoop, trajectory: Trajectory, rate: float | None = None) -> RobotPlan:
+    """The plan of ``trajectory`` on the model of ``loop`` at ``rate`` [Hz] (default 1/dt).
+
+    Raises SimulationError (bad input) for a rate that is not a finite number > 0 or a plan
+    too large to hold (:data:`dualarm.sim.preflight.MAX_RECORD_BYTES`); UnreachableError
+    where the reference leaves an arm's workspace.
+    """
+    rate = 1.0 / loop.dt if rate is None else float(rate)
+    if not (np.isfinite(rate) and rate > 0):
+        raise SimulationError(f"the plan's rate must be a finite number > 0 Hz, got {rate}")
+    t0, t_end = trajectory.t0, float(trajectory.breaks[-1])
+    rows = int((t_end - t0) * rate) + 2
+    if 8 * PLAN_FLOATS * rows > MAX_RECORD_BYTES:
+        raise SimulationError(
+            f"a plan of {t_end - t0:g} s at {rate:g} Hz has {rows:,} rows, more than "
+            f"{MAX_RECORD_BYTES / 1024**3:g} GiB: lower the rate"
+        )
+    t = plan_times(t0, t_end, rate)
+    z, zd, zdd = trajectory.evaluate(t)
+    q, qd, tau = loop.inverse_dynamics(z, zd, zdd)
+    A, B = loop.model.velocity_maps(z, zd, q)
+    qdd = (A @ zdd[:, :, None] + B @ zd[:, :, None])[:, :, 0]
+    return RobotPlan(t - t0, z, zd, zdd, q, qd, qdd, tau, rate)
