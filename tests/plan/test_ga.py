@@ -273,16 +273,17 @@ def test_extreme_crossover_fractions_run(fraction):
 
 
 def test_stall_stops_at_expected_generation():
-    # Constant f: the best score never changes, so the stall test passes as soon as it may,
-    # i.e. once max_stall_generations = 5 generations have been produced.
+    # Constant f: the best score never changes, so the stall tests pass as soon as they may,
+    # i.e. from generation W + 1 = 6 (MATLAB tests them once Gen > MaxStallGenerations); the
+    # stall-generations rule (no improvement in W generations) is tested first.
     rec = Recorder(lambda X: (np.full(len(X), 3.0), np.zeros(len(X))))
     opts = GAOptions(max_generations=1000, max_stall_generations=5, function_tolerance=0.0)
     res = ga_minimize(rec, 0.0, 1.0, opts)
-    assert res.stop_reason == "stall"
-    assert res.generations == 5
-    assert len(res.history) == 6
-    assert res.evaluations == 30 + 5 * 25
-    assert len(rec.batches) == 6
+    assert res.stop_reason == "stall_generations"
+    assert res.generations == 6
+    assert len(res.history) == 7
+    assert res.evaluations == 30 + 6 * 25
+    assert len(rec.batches) == 7
 
 
 def test_generation_limit_has_priority_over_stall():
@@ -294,8 +295,10 @@ def test_generation_limit_has_priority_over_stall():
 
 
 def test_stall_relative_change_formula():
-    # Best drops by 1e-3 per generation from 10: relative mean change 1e-3 / max(1, |best|),
-    # about 1e-4, which is above a tolerance of 1e-5 and below one of 1e-3.
+    # Best drops by 1e-3 per generation from 10, so it improves every generation (the
+    # stall-generations rule never fires). MATLAB's total change over the window of the last
+    # W = 3 generations: |best_{k-2} - best_k| / (W max(1, |best_k|)) = 2e-3 / (3 * ~10),
+    # about 6.7e-5: above a tolerance of 1e-5, below one of 1e-3, first tested at k = W + 1.
     state = {"k": 0}
 
     def drifting(X):
@@ -315,7 +318,7 @@ def test_stall_relative_change_formula():
 
     assert run(1e-5).stop_reason == "max_generations"
     tight = run(1e-3)
-    assert (tight.stop_reason, tight.generations) == ("stall", 3)
+    assert (tight.stop_reason, tight.generations) == ("stall", 4)
 
 
 # --------------------------------------------------------------------------- penalty rule

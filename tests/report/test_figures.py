@@ -17,7 +17,7 @@ from dualarm.report import comparison, convergence, figures
 from dualarm.report.comparison import TorqueSeries, as_torque_series, comparison_figure
 from dualarm.report.convergence import convergence_figure
 from dualarm.report.figures import FIGURE_NAMES, rollout_figures
-from dualarm.report.style import JOINT_COLORS, limit_lines
+from dualarm.report.style import JOINT_COLORS, SHARED_LIMIT_COLOR, limit_lines
 
 
 def _check_png(path, min_w=300, min_h=200):
@@ -71,14 +71,20 @@ def _joint_figure(name, rollout, limits=None):
     return figures._FIGURES[name](rollout, lim, None, "test")
 
 
-def test_joint_angle_legend_has_each_joints_limits(short_rollout):
-    # the paper's joint 1 has other angle limits than joints 2 and 3: one entry per joint,
-    # in the joint's colour
+def test_joint_angle_legend_matches_its_lines(short_rollout):
+    # the paper's joint 1 has other angle limits than joints 2 and 3: joint 1's lines in its
+    # colour, the lines joints 2 and 3 share drawn once in the neutral colour, and each legend
+    # entry looks like its line
     fig = _joint_figure("joint_angles", short_rollout)
     for arm, ax in enumerate(fig.axes[:2], start=1):
         assert _limit_entries(ax) == [
-            (f"$\\theta_{{{arm}{j + 1}}}$ limits", to_rgba(JOINT_COLORS[j])) for j in range(3)
+            (f"$\\theta_{{{arm}1}}$ limits", to_rgba(JOINT_COLORS[0])),
+            (f"$\\theta_{{{arm}2}}$, $\\theta_{{{arm}3}}$ limits", to_rgba(SHARED_LIMIT_COLOR)),
         ]
+        limit_colors = {
+            to_rgba(line.get_color()) for line in ax.lines if line.get_linestyle() == "--"
+        }
+        assert limit_colors == {to_rgba(JOINT_COLORS[0]), to_rgba(SHARED_LIMIT_COLOR)}
     fig.clear()
 
 
@@ -109,10 +115,11 @@ def test_limit_lines_label_the_first_finite_line():
     assert labels() == ["a", "b", "c"]
     ax.clear()
     limit_lines(ax, None, np.array([np.inf, 2.0, 2.0]), "shared", ["a", "b", "c"])
-    assert labels() == ["b", "c"]  # joint 1 has no limit
+    assert len(ax.lines) == 1 and labels() == ["b, c"]  # joint 1 has none; 2 and 3 share
     ax.clear()
     limit_lines(ax, -np.full(3, 2.0), np.full(3, 2.0), "shared", ["a", "b", "c"])
-    assert len(ax.lines) == 6 and labels() == ["shared"]
+    assert len(ax.lines) == 2 and labels() == ["shared"]  # drawn once, not three times
+    assert {line.get_color() for line in ax.lines} == {SHARED_LIMIT_COLOR}
     ax.clear()
     limit_lines(ax, np.array([np.inf, 0.0, 1.0]), None, "one", None)
     assert labels() == ["one"]  # without joint labels: one entry, on the first drawn line

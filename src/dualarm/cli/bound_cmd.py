@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -16,6 +16,18 @@ from dualarm.cli.common import (
 )
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError
+
+
+def closed_loop_text(chk: dict[str, Any]) -> str:
+    """How the controller fared tracking the bound, in words: the run's end when it did not
+    complete, otherwise the peak torque ratio as an excess over, or a slack under, the limit."""
+    ratio = chk["max_torque_ratio"]
+    if chk["status"] != "ok":
+        peak = f"; until then max |τ|/τmax = {ratio:.4g}" if ratio == ratio else ""
+        return f"the run stopped: {chk['status']}{peak}"
+    if ratio > 1.0:
+        return f"max |τ|/τmax = {ratio:.4f} ({100 * (ratio - 1):.2f} % over the limit)"
+    return f"max |τ|/τmax = {ratio:.4f} (within the limit, {100 * (1 - ratio):.2f} % to spare)"
 
 
 @app.command(epilog=EXIT_CODES)
@@ -50,10 +62,7 @@ def bound(
     d = b.to_dict()
     if closed:
         chk = closed_loop_check(sc, b)
-        say(
-            f"  closed loop tracking it: max |τ|/τmax = {chk['max_torque_ratio']:.4f} "
-            f"({chk['max_excess_percent']:+.2f} % over the limit)"
-        )
+        say(f"  closed loop tracking it: {closed_loop_text(chk)}")
         d["closed_loop"] = chk
     if json_path:
         write_json_atomic(json_path, {"scenario": sc.name, **d})

@@ -44,7 +44,6 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.problem import check_motion, is_rest_to_rest
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import ClosedLoop, simulate
@@ -418,8 +417,9 @@ def closed_loop_check(
     tmax = ro.limits["torque_max"]
     if len(ro.t) == 0:
         raise DualArmError(f"the closed loop produced no sample ({ro.status})")
-    ratio = float(np.nanmax(np.abs(ro.tau) / tmax))
-    m = rollout_margins(ro)
+    ratios = np.abs(ro.tau) / tmax
+    ratio = float(np.nanmax(ratios)) if np.any(np.isfinite(ratios)) else float("nan")
+    m = ro.margins
     e = np.abs(ro.e_p)
     return {
         "max_torque_ratio": ratio,

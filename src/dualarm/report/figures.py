@@ -172,6 +172,7 @@ def _joint_figure(
             None if hi is None else hi[sl],
             limit_labels[0],
             [limit_labels[1].format(sym=s) for s in syms],
+            lambda js, syms=syms: limit_labels[1].format(sym=", ".join(syms[j] for j in js)),
         )
         if binding is not None and binding["kind"] == kind and int(binding["arm"]) == i + 1:
             _mark_binding(ax, binding)

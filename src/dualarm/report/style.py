@@ -8,7 +8,7 @@ global state, no GUI. Files are written atomically
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,7 +27,7 @@ __all__ = [
     "ARM_COLORS",
     "JOINT_COLORS",
     "LEGEND",
-    "LIMIT_DASHES",
+    "SHARED_LIMIT_COLOR",
     "PathLike",
     "darker",
     "joint_symbol",
@@ -38,8 +38,8 @@ __all__ = [
 
 JOINT_COLORS = ("tab:blue", "tab:orange", "tab:green")
 ARM_COLORS = ("tab:blue", "tab:red")
-# Limit lines of the three joints usually coincide; interleaved dashes keep every colour visible.
-LIMIT_DASHES = ((0, (4, 8)), (4, (4, 8)), (8, (4, 8)))
+#: Colour of a limit line that several joints share (drawn once, one legend entry).
+SHARED_LIMIT_COLOR = "0.3"
 #: Keyword arguments of ``Axes.legend``: the legend right of the axes, outside the data.
 LEGEND = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
 
@@ -75,40 +75,41 @@ def joint_symbol(symbol: str, arm: int, joint: int) -> str:
     return f"${symbol}_{{{arm}{joint}}}$"
 
 
-def _shared(values: np.ndarray | None) -> bool:
-    return values is None or bool(np.all(values == values[0]))
-
-
 def limit_lines(
     ax: Axes,
     lo: np.ndarray | None,
     hi: np.ndarray | None,
     label: str,
     joint_labels: Sequence[str] | None = None,
+    group_label: Callable[[list[int]], str] | None = None,
 ) -> None:
-    """Dashed horizontal limit lines (lower ``lo``, upper ``hi``, (3,) each) in each joint's
-    colour; infinite limits are not drawn.
+    """Dashed horizontal limit lines (lower ``lo``, upper ``hi``, (3,) each); infinite limits
+    are not drawn. Every line and its legend entry look the same:
 
-    The legend gets one entry, ``label``, when the three joints have the same limits (their
-    lines coincide) or ``joint_labels`` is None; otherwise one entry per joint,
-    ``joint_labels[j]``, in that joint's colour.
+    - joints whose (lower, upper) limits are equal share one line, drawn once in a neutral
+      colour (:data:`SHARED_LIMIT_COLOR`), with one entry: ``label`` when all three share
+      it (or ``joint_labels`` is None), ``group_label(joints)`` for two of them (default the
+      joints' labels joined by commas);
+    - a joint with limits of its own gets them in its colour, entry ``joint_labels[j]``.
     """
-    per_joint = joint_labels is not None and not (_shared(lo) and _shared(hi))
-    labelled: set[int] = set()
+    groups: dict[tuple[float, float], list[int]] = {}
     for j in range(3):
+        key = (np.nan if lo is None else float(lo[j]), np.nan if hi is None else float(hi[j]))
+        groups.setdefault(tuple(np.nan_to_num(key, nan=np.inf, posinf=np.inf)), []).append(j)
+    labelled = False
+    for joints in groups.values():
+        j = joints[0]
+        if joint_labels is None or len(joints) == 3:
+            text = None if labelled else label
+        elif len(joints) == 1:
+            text = joint_labels[j]
+        else:
+            text = (
+                group_label(joints) if group_label else ", ".join(joint_labels[i] for i in joints)
+            )
+        color = JOINT_COLORS[j] if len(joints) == 1 else SHARED_LIMIT_COLOR
         for v in (lo, hi):
             if v is None or not np.isfinite(v[j]):
                 continue
-            key = j if per_joint else 0
-            text = None
-            if key not in labelled:
-                labelled.add(key)
-                text = joint_labels[j] if per_joint and joint_labels is not None else label
-            ax.axhline(
-                v[j],
-                color=JOINT_COLORS[j],
-                linestyle=LIMIT_DASHES[j],
-                linewidth=1.2,
-                zorder=1.5,
-                label=text,
-            )
+            ax.axhline(v[j], color=color, linestyle="--", linewidth=1.2, zorder=1.5, label=text)
+            labelled, text = labelled or text is not None, None

@@ -11,7 +11,7 @@ from rich.table import Table
 
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
-from dualarm.study.paper import PAPER_TF, StudyCase
+from dualarm.study.paper import StudyCase, paper_duration
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
@@ -23,7 +23,7 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
             {
                 "scenario": c.scenario.name,
                 "trajectory": c.kind,
-                "paper T_f [s]": f"{PAPER_TF[c.kind]:.5f}",
+                "paper T_f [s]": _paper_tf(c),
                 "GA T_f [s]": f"{c.ga.duration:.5f}",
                 "GA evals": str(c.ga.evaluations),
                 "GA wall [s]": f"{c.ga.wall_time:.2f}",
@@ -42,6 +42,11 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
             }
         )
     return rows
+
+
+def _paper_tf(case: StudyCase) -> str:
+    tf = paper_duration(case.scenario, case.kind)
+    return "-" if tf is None else f"{tf:.5f}"
 
 
 def study_table(cases: list[StudyCase]) -> Table:

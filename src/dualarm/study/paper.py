@@ -15,16 +15,28 @@ from typing import Any
 import numpy as np
 
 from dualarm.plan.bound import closed_loop_check, time_optimal_bound
-from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.ga import GenerationStats
 from dualarm.plan.optimize import optimize
 from dualarm.plan.result import PlanResult
 from dualarm.report.figures import TorqueSeries
-from dualarm.scenario import Scenario
+from dualarm.scenario import Scenario, load_scenario
 from dualarm.sim import ClosedLoop, Rollout, simulate
 
 PAPER_TF = {"cubic": 4.05724, "quintic": 2.5771}
 """T_f printed in the paper [s] (its robot parameters are unpublished, so ours differ)."""
+
+MODEL_SECTIONS = ("gravity", "arms", "object", "task", "controller")
+"""What makes a scenario the paper's robot and task (the plant may differ, as in realistic)."""
+
+
+def paper_duration(sc: Scenario, kind: str) -> float | None:
+    """The paper's printed T_f [s] when ``sc`` models the paper's robot, object, task and
+    controller (the built-in ``paper``'s values; its plant may differ), else None: beside any
+    other robot the paper's number compares nothing."""
+    paper = load_scenario("paper")
+    if all(getattr(sc, k) == getattr(paper, k) for k in MODEL_SECTIONS):
+        return PAPER_TF.get(kind)
+    return None
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,15 +70,13 @@ class StudyCase:
         return {
             "scenario": self.scenario.name,
             "trajectory": self.kind,
-            "paper_duration": PAPER_TF[self.kind],
+            "paper_duration": paper_duration(self.scenario, self.kind),
             "ga": self.ga.to_dict(),
             "bisect": self.bisect.to_dict(),
             "exact": self.exact.to_dict(),
             "open_closed_gap": self.open_closed_gap,
             "open_plan_closed_loop_peak_torque_ratio": self.open_plan_peak_torque,
-            "open_plan_closed_loop_feasible": rollout_margins(
-                self.open_plan_closed_rollout
-            ).feasible,
+            "open_plan_closed_loop_feasible": self.open_plan_closed_rollout.feasible,
             "binding": b.to_dict() if b else None,
             "ga_optimum_grasp": self.ga_rollout.grasp_summary(),
             **self.extras,

@@ -55,12 +55,17 @@ the augmented-Lagrangian ``'auglag'``, which is not implemented):
   refines the optimum far more finely than the fixed schedule in the same budget.
 * **Next population** -- ``[elites, crossover children, mutation children]``; the
   ``P - e`` new individuals are evaluated with **one** call of ``evaluate``.
-* **Stopping** -- after generation ``max_generations`` (``stop_reason="max_generations"``), or
-  when the stall test of MATLAB holds (``stop_reason="stall"``): once ``k >= S`` generations
-  have been produced (``S = max_stall_generations``), stop if
-  ``mean_{i=0..S-1} |best_{k-i} - best_{k-i-1}| / max(1, |best_k|) <= function_tolerance``,
-  where ``best_j`` is the lowest score of generation ``j``.  The generation limit is tested
-  first, as in MATLAB.
+* **Stopping** -- MATLAB's rules (R2014a and later, ``StallTest = 'totalChange'``), tested
+  after each generation in this order, with ``best_j`` the lowest score of generation ``j``
+  (``best_0`` the initial population), ``k`` the generations produced and
+  ``W = max_stall_generations``: the generation limit ``k >= max_generations``
+  (``stop_reason="max_generations"``); from ``k = W + 1`` on, the stall-generations rule: the
+  best has not improved (fallen below every earlier generation's best, counted from
+  generation 1) for ``W`` generations (``"stall_generations"``, MATLAB's exit flag 3); and the
+  function tolerance: over the window of the last ``W`` generations,
+  ``|best_{k-W+1} - best_k| / (W max(1, |best_k|)) <= function_tolerance`` (``"stall"``,
+  exit flag 1).  With the paper's settings (20 generations, ``W = 50``) neither stall rule
+  can fire: every run has 20 generations.
 * **Evaluations** -- ``P + generations (P - e)`` in total.
 * **Result** -- the feasible individual with the lowest ``f`` among all individuals ever
   evaluated (the first one found on ties); if none was ever feasible, the one with the smallest

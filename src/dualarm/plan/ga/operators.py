@@ -99,10 +99,27 @@ def _mutate(
 
 
 def _stalled(best: list[float], window: int, tolerance: float) -> bool:
-    if len(best) - 1 < window:
+    """MATLAB's (R2014a+) function-tolerance test: with ``best[k]`` the best score of
+    generation k (``best[0]`` the initial population) and Gen = len(best) - 1, once Gen > W
+    (= ``window``), the total change of the best over the last W generations,
+    |best[Gen-W+1] - best[Gen]| / (W max(1, |best[Gen]|)), is at most ``tolerance``."""
+    gen = len(best) - 1
+    if gen <= window:
         return False
-    recent = np.asarray(best[-(window + 1) :])
-    with np.errstate(invalid="ignore"):
-        change = np.abs(np.diff(recent))
-    change[recent[1:] == recent[:-1]] = 0.0  # inf to inf counts as no change
-    return bool(np.mean(change) / max(1.0, abs(recent[-1])) <= tolerance)
+    first, last = best[gen - window + 1], best[gen]
+    if first == last:  # no change (inf to inf included)
+        return True
+    return bool(abs(first - last) / (window * max(1.0, abs(last))) <= tolerance)
+
+
+def _stall_generations(best: list[float], window: int) -> bool:
+    """MATLAB's stall-generations test: the best score has not improved (fallen below every
+    earlier generation's best, generations counted from 1) for W = ``window`` generations."""
+    gen = len(best) - 1
+    if gen <= window:
+        return False
+    scores = np.asarray(best[1:], dtype=float)
+    lowest = np.minimum.accumulate(scores)
+    improved = np.flatnonzero(scores[1:] < lowest[:-1]) + 2  # generations that improved
+    last = int(improved[-1]) if len(improved) else 1
+    return gen - last >= window

@@ -173,7 +173,7 @@ class GAResult:
     evaluations : int
         Objective evaluations in total, ``P + generations (P - e)``.
     stop_reason : str
-        ``"max_generations"`` or ``"stall"``.
+        ``"max_generations"``, ``"stall_generations"`` or ``"stall"``.
     history : tuple of GenerationStats
         One entry per generation, from generation 0.
     """

@@ -16,6 +16,7 @@ from dualarm.plan.ga.operators import (
     _penalty_scores,
     _rank_expectations,
     _select_stochastic_uniform,
+    _stall_generations,
     _stalled,
 )
 from dualarm.plan.ga.options import FloatArray, GAOptions, GAResult, GenerationStats
@@ -162,9 +163,13 @@ class _Run:
 
 
 def _stop_reason(generation: int, best_scores: list[float], options: GAOptions) -> str | None:
-    """``"max_generations"`` or ``"stall"`` when the run stops now, else None (limit first)."""
+    """Why the run stops now, else None, tested in MATLAB's order: ``"max_generations"``, then
+    ``"stall_generations"`` (no improvement in MaxStallGenerations), then ``"stall"`` (the
+    average relative change is within FunctionTolerance)."""
     if generation >= options.max_generations:
         return "max_generations"
+    if _stall_generations(best_scores, options.max_stall_generations):
+        return "stall_generations"
     if _stalled(best_scores, options.max_stall_generations, options.function_tolerance):
         return "stall"
     return None
