@@ -98,22 +98,33 @@ class PathProfile:
         through the grid minimum and its neighbours (evaluated there, not extrapolated). So
         ``feasible`` holds exactly when T is at least the required duration of every one of
         these points, and the margins never contradict it."""
-        vals = (
-            1.0 - np.abs(self.V / T) / self.limits[2],
-            1.0 - np.abs(self.G + self.D / T**2) / self.limits[3],
-        )
-        extra = [_vertex(self.u, v[:, j]) for v in vals for j in range(6)]
+        grid = margins_of(self.u * T, self.q, self.V / T, self.G + self.D / T**2, self.limits)
+        n = len(self.u)
+        k = np.rint(grid.time[1:] / T * (n - 1)).astype(int)  # (2, 6) grid minima
+        extra = [self._vertex(T, kind, int(k[kind - 1, j]), j) for kind in (1, 2) for j in range(6)]
         with contextlib.suppress(InfeasibleError):  # none feasible: the grid shows where
             extra += [u for *_, u in self._peaks()]
         u_x = np.unique(np.clip(extra, 0.0, 1.0))
         q_x, G_x, D_x, V_x = self._at(u_x)
-        k = np.clip(np.searchsorted(self.u, u_x), 0, len(self.u) - 1)
-        q_x = q_x + 2 * np.pi * np.round((self.q[k] - q_x) / (2 * np.pi))  # the grid's branch
-        u = np.concatenate([self.u, u_x])
-        q, G, D, V = (
-            np.concatenate(p) for p in ((self.q, q_x), (self.G, G_x), (self.D, D_x), (self.V, V_x))
-        )
-        return margins_of(u * T, q, V / T, G + D / T**2, self.limits)
+        near = np.clip(np.rint(u_x * (n - 1)).astype(int), 0, n - 1)
+        q_x = q_x + 2 * np.pi * np.round((self.q[near] - q_x) / (2 * np.pi))  # the grid's branch
+        return _merged(grid, margins_of(u_x * T, q_x, V_x / T, G_x + D_x / T**2, self.limits))
+
+    def _vertex(self, T: float, kind: int, k: int, j: int) -> float:
+        """u of the vertex of the parabola through the margin of (kind 1 velocity / 2 torque,
+        joint j) at grid points k-1, k, k+1 (the grid point itself at the ends, or where the
+        three are not convex)."""
+        if k <= 0 or k >= len(self.u) - 1:
+            return float(self.u[k])
+        rows = slice(k - 1, k + 2)
+        if kind == 1:
+            v = 1.0 - np.abs(self.V[rows, j] / T) / self.limits[2, j]
+        else:
+            v = 1.0 - np.abs(self.G[rows, j] + self.D[rows, j] / T**2) / self.limits[3, j]
+        den = v[0] - 2 * v[1] + v[2]
+        if not den > 0:
+            return float(self.u[k])
+        return float(self.u[k] + 0.5 * (self.u[k + 1] - self.u[k]) * (v[0] - v[2]) / den)
 
     def smallest_feasible(self, T: float) -> tuple[float, Margins]:
         """The smallest duration from T up (by relative steps from 1e-16, doubling) whose own
@@ -198,17 +209,11 @@ def _required_torque_T(G: np.ndarray, D: np.ndarray, tmax: np.ndarray) -> np.nda
     return np.where(np.abs(G) > tmax, np.inf, np.where(room <= 0, np.inf, T))
 
 
-def _vertex(u: np.ndarray, v: np.ndarray) -> float:
-    """Where the parabola through the grid minimum of v and its neighbours has its vertex (the
-    grid point itself at the ends or where the three points are not convex)."""
-    k = int(np.argmin(v))
-    if k <= 0 or k >= len(v) - 1:
-        return float(u[k])
-    a, b, c = v[k - 1], v[k], v[k + 1]
-    den = a - 2 * b + c
-    if not den > 0:
-        return float(u[k])
-    return float(u[k] + 0.5 * (u[k + 1] - u[k]) * (a - c) / den)
+def _merged(a: Margins, b: Margins) -> Margins:
+    """The smaller margin of each kind and joint from two evaluations, with its time and value."""
+    take = b.margin < a.margin
+    pick = [np.where(take, getattr(b, f), getattr(a, f)) for f in ("margin", "time", "value")]
+    return Margins(*pick, a.limits, a.status, a.reason)
 
 
 PATH_CHECK_POINTS = 2001

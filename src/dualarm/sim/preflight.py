@@ -51,6 +51,13 @@ def check_plant_start(loop: ClosedLoop) -> None:
         ) from None
 
 
+def sample_count(span: float, dt: float) -> int:
+    """Samples of a run of ``span`` seconds at step ``dt`` (as ``sample_times`` makes them),
+    counted without making them."""
+    n_full = int(np.floor(span / dt + 1e-9))
+    return n_full + 1 + (1 if span - n_full * dt > 1e-12 * max(1.0, span) else 0)
+
+
 def record_bytes(n_rollouts: int, n_samples: int) -> int:
     """Estimated bytes of the arrays recorded for ``n_rollouts`` runs of ``n_samples`` each
     (a batch also holds a reordered copy of the kernel's arrays)."""
@@ -63,7 +70,7 @@ def check_record_size(
 ) -> None:
     """SimulationError (bad input) when recording these runs would exceed MAX_RECORD_BYTES."""
     counts = [
-        loop.n_samples(tr.t0, float(e)) if np.isfinite(e) and e > tr.t0 else 0
+        sample_count(float(e) - tr.t0, loop.dt) if np.isfinite(e) and e > tr.t0 else 0
         for tr, e in zip(trajectories, ends, strict=True)
     ]
     n = max(counts, default=0)
