@@ -19,5 +19,5 @@ def test_the_readme_has_python_blocks():
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
 def test_readme_python_block_runs(index, capsys, monkeypatch):
     monkeypatch.chdir(README.parent)
-    exec(compile(BLOCKS[index], f"README.md python block {index + 1}", "exec"), {})  # noqa: S102
+    exec(compile(BLOCKS[index], f"README.md python block {index + 1}", "exec"), {})
     assert capsys.readouterr().out.strip()  # each block prints its verdict
