@@ -25,7 +25,7 @@ from dualarm.errors import DualArmError
 def animate(
     trajectory: KindOpt = "quintic",
     duration: Annotated[
-        float | None, typer.Option("--duration", "-T", help="Motion time T_f [s].")
+        float | None, typer.Option("--duration", "-T", help="Motion time T_f in s.")
     ] = None,
     optimal: Annotated[
         bool, typer.Option("--optimal", help="Use the closed-loop optimum (bisection) as T_f.")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Annotated, Any
 
 import typer
@@ -43,6 +44,16 @@ ScenarioOpt = Annotated[
     ),
 ]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")]
+EXPORT_HELP = (
+    "Write the plan a robot controller loads as CSV: columns t, x, y, theta, dx, dy, dtheta, "
+    "ddx, ddy, ddtheta, then q_i_j, dq_i_j, ddq_i_j and tau_i_j (arm i, joint j); SI units "
+    "(s, m, rad, m/s, rad/s, m/s², rad/s², N m; README 'Exported plans')."
+)
+ExportOpt = Annotated[Path | None, typer.Option("--export", help=EXPORT_HELP)]
+RateOpt = Annotated[
+    float | None,
+    typer.Option("--rate", help="Rows per second of --export [Hz] (default 1/dt)."),
+]
 KindOpt = Annotated[
     str, typer.Option("--trajectory", "-t", help="Reference polynomial: cubic or quintic.")
 ]

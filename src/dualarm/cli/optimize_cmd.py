@@ -10,7 +10,9 @@ import typer
 from dualarm.cli.common import (
     EXIT_CODES,
     DebugOpt,
+    ExportOpt,
     KindOpt,
+    RateOpt,
     ScenarioOpt,
     app,
     check_kind,
@@ -18,7 +20,6 @@ from dualarm.cli.common import (
     guarded,
 )
 from dualarm.cli.output import say
-from dualarm.cli.simulate_cmd import EXPORT_HELP, RateOpt
 from dualarm.errors import DualArmError
 
 
@@ -39,7 +40,7 @@ def optimize(
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
-    export: Annotated[Path | None, typer.Option("--export", help=EXPORT_HELP)] = None,
+    export: ExportOpt = None,
     rate: RateOpt = None,
     debug: DebugOpt = False,
 ) -> None:

@@ -11,6 +11,8 @@ import typer
 from dualarm.cli.common import (
     EXIT_CODES,
     DebugOpt,
+    ExportOpt,
+    RateOpt,
     ScenarioOpt,
     app,
     check_kind,
@@ -23,22 +25,12 @@ from dualarm.errors import DualArmError
 MIN_STEPS = 10
 """Fewest simulation steps a --duration may span."""
 
-EXPORT_HELP = (
-    "Write the plan a robot controller loads as CSV: columns t, x, y, theta, dx, dy, dtheta, "
-    "ddx, ddy, ddtheta, then q_i_j, dq_i_j, ddq_i_j and tau_i_j (arm i, joint j); SI units "
-    "(s, m, rad, m/s, rad/s, m/s², rad/s², N m; README 'Exported plans')."
-)
-RateOpt = Annotated[
-    float | None,
-    typer.Option("--rate", help="Rows per second of --export [Hz] (default 1/dt)."),
-]
-
 
 @app.command(epilog=EXIT_CODES)
 @guarded
 def simulate(
     duration: Annotated[
-        float | None, typer.Option("--duration", "-T", help="Motion time T_f [s].")
+        float | None, typer.Option("--duration", "-T", help="Motion time T_f in s.")
     ] = None,
     trajectory: Annotated[
         str | None,
@@ -55,14 +47,14 @@ def simulate(
     scenario: ScenarioOpt = "paper",
     t_end: Annotated[
         float | None,
-        typer.Option("--t-end", help="Simulate until this time [s], at least T_f (default T_f)."),
+        typer.Option("--t-end", help="Simulate until this time (s), at least T_f (default T_f)."),
     ] = None,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write a summary JSON.")] = None,
     csv_path: Annotated[
         Path | None, typer.Option("--csv", help="Write every sample as CSV.")
     ] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
-    export: Annotated[Path | None, typer.Option("--export", help=EXPORT_HELP)] = None,
+    export: ExportOpt = None,
     rate: RateOpt = None,
     debug: DebugOpt = False,
 ) -> None:
