@@ -87,6 +87,23 @@ def simulate(
     # files first: a closed stdout (a pager, `| head`) must not lose them
     _write_files(sc, ro, loop, T, json_path, csv_path, export, rate)
     figures = _figures(sc, ro, plots, b)
+    _report(sc, ro, label, T, figures, plots, export)
+    if not ro.feasible:
+        raise typer.Exit(1)
+
+
+def _report(
+    sc: Any,
+    ro: Any,
+    label: str,
+    T: float,
+    figures: list[str],
+    plots: Path | None,
+    export: Path | None,
+) -> None:
+    """The verdict, margins, binding constraint, tracking and grasp on stdout."""
+    m = ro.margins
+    b = m.binding if m.completed else None
     verdict = "feasible" if ro.feasible else f"INFEASIBLE ({_why(ro)})"
     say(f"{sc.name} {label} T_f = {T:g} s: {verdict}")
     for k, v in m.by_kind.items():
@@ -109,8 +126,6 @@ def simulate(
         say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
     if export:
         say(f"  plan: {export}")
-    if not ro.feasible:
-        raise typer.Exit(1)
 
 
 def _reference(

@@ -73,15 +73,7 @@ def optimize(
     """
     sc = as_scenario(scenario)
     seed = check_seed(seed)
-    if method not in METHODS:
-        raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    if loop is None:
-        loop = "open" if method == "exact" else "closed"
-    if method == "exact" and loop != "open":
-        raise DualArmError(
-            "the exact method is the open-loop optimum: use loop 'open', or "
-            "'bisect' for the exact closed-loop answer"
-        )
+    loop = _loop_of(method, loop)
     lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
@@ -123,6 +115,20 @@ def optimize(
         notes=warnings + notes,
         closed_loop=problem.closed_loop,
     )
+
+
+def _loop_of(method: str, loop: str | None) -> str:
+    """The loop a method runs in (its default when None); DualArmError for a bad pair."""
+    if method not in METHODS:
+        raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if loop is None:
+        return "open" if method == "exact" else "closed"
+    if method == "exact" and loop != "open":
+        raise DualArmError(
+            "the exact method is the open-loop optimum: use loop 'open', or "
+            "'bisect' for the exact closed-loop answer"
+        )
+    return loop
 
 
 def _run_ga(
