@@ -48,17 +48,20 @@ def check_bounds(problem: DurationProblem, lo: float, hi: float, method: str) ->
 
     Raises DualArmError naming ``optimizer.duration_bounds``.
     """
-    estimate = open_loop_estimate(problem) if method != "exact" else None
-    about = f" (the open-loop optimum is {estimate:.4g} s)" if estimate else ""
+    if method == "exact":  # closed form: nothing simulated, nothing spread over the bounds
+        return []
     simulates = problem.loop == "closed" or not is_rest_to_rest(problem.scenario)
     dt = problem.closed_loop.dt
-    if method != "exact" and simulates and hi / dt > MAX_ROLLOUT_STEPS:
+    if simulates and hi / dt > MAX_ROLLOUT_STEPS:
+        estimate = open_loop_estimate(problem)
+        about = f" (the open-loop optimum is {estimate:.4g} s)" if estimate else ""
         raise DualArmError(
             f"optimizer.duration_bounds: the upper bound {hi:g} s needs {hi / dt:.3g} steps of "
             f"dt = {dt:g} s per simulated candidate, more than {MAX_ROLLOUT_STEPS:.0e}: lower "
             f"it{about}"
         )
-    if method == "ga" and estimate and hi > WIDE_BOUNDS_RATIO * estimate:
+    estimate = open_loop_estimate(problem) if method == "ga" else None
+    if estimate and hi > WIDE_BOUNDS_RATIO * estimate:
         return [
             f"warning: optimizer.duration_bounds [{lo:g}, {hi:g}] s is wide: the upper bound "
             f"is {hi / estimate:.3g} times the open-loop optimum {estimate:.4g} s, the GA's "
