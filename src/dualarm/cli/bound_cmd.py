@@ -3,20 +3,34 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     ScenarioOpt,
     app,
     guarded,
 )
+from dualarm.cli.output import say
 from dualarm.errors import DualArmError
 
 
-@app.command()
+def closed_loop_text(chk: dict[str, Any]) -> str:
+    """How the controller fared tracking the bound, in words: the run's end when it did not
+    complete, otherwise the peak torque ratio as an excess over, or a slack under, the limit."""
+    ratio = chk["max_torque_ratio"]
+    if chk["status"] != "ok":
+        peak = f"; until then max |τ|/τmax = {ratio:.4g}" if ratio == ratio else ""
+        return f"the run stopped: {chk['status']}{peak}"
+    if ratio > 1.0:
+        return f"max |τ|/τmax = {ratio:.4f} ({100 * (ratio - 1):.2f} % over the limit)"
+    return f"max |τ|/τmax = {ratio:.4f} (within the limit, {100 * (1 - ratio):.2f} % to spare)"
+
+
+@app.command(epilog=EXIT_CODES)
 @guarded
 def bound(
     scenario: ScenarioOpt = "paper",
@@ -37,21 +51,18 @@ def bound(
         raise DualArmError(f"--grid must be at least 10, got {grid}")
     sc = load_scenario(scenario)
     b = time_optimal_bound(sc, grid_points=grid)
-    typer.echo(
+    say(
         f"{sc.name}: time-optimal bound T = {b.duration:.6f} s  ({b.grid_points} grid "
         f"points, {b.wall_time:.2f} s)"
     )
-    typer.echo(
+    say(
         f"  open loop, fine re-check: max |τ|/τmax = {b.max_torque_ratio:.6f}, "
         f"max |q̇|/q̇max = {b.max_velocity_ratio:.4f}"
     )
     d = b.to_dict()
     if closed:
         chk = closed_loop_check(sc, b)
-        typer.echo(
-            f"  closed loop tracking it: max |τ|/τmax = {chk['max_torque_ratio']:.4f} "
-            f"({chk['max_excess_percent']:+.2f} % over the limit)"
-        )
+        say(f"  closed loop tracking it: {closed_loop_text(chk)}")
         d["closed_loop"] = chk
     if json_path:
         write_json_atomic(json_path, {"scenario": sc.name, **d})

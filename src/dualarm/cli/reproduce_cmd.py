@@ -8,18 +8,30 @@ from typing import Annotated, Any
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     app,
     guarded,
 )
+from dualarm.cli.output import print_table, say
 from dualarm.errors import DualArmError
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def reproduce(
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out"),
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the GA and CMA-ES.")] = 0,
+    out: Annotated[
+        Path,
+        typer.Option(
+            "--out",
+            "-o",
+            help="Output directory: new, empty, or one an earlier reproduce wrote (its files "
+            "are replaced); two runs into one directory at once are refused.",
+        ),
+    ] = Path("out"),
+    seed: Annotated[
+        int, typer.Option("--seed", min=0, help="Seed of the GA and CMA-ES (an integer >= 0).")
+    ] = 0,
     scenario: Annotated[
         list[str] | None,
         typer.Option("--scenario", "-s", help="Scenario(s) to run (default: paper and realistic)."),
@@ -42,12 +54,12 @@ def reproduce(
     a summary JSON, the polynomials, the figures of the paper's Fig. 4-21 and GA convergence.
     Then the fastest kinds (topp, spline, free), each closed-loop verified, in a second table
     beside the quintic, the straight-path bound and the free-path bound, with the phase plane
-    and the torques of the fastest verified motion."""
+    and the torques of the fastest verified motion. The paper's own T_f is shown beside the
+    scenarios that model the paper's robot and task."""
     import time
 
-    from rich.console import Console
-
-    from dualarm.report.export import ensure_dir
+    from dualarm.cli.progress import spinner
+    from dualarm.report.outdir import claim_output_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import warm_up
     from dualarm.study import fast_table, study_table, write_study
@@ -56,54 +68,54 @@ def reproduce(
     chosen = _kinds(kinds)
     names = scenario or ["paper", "realistic"]
     loaded = [load_scenario(s) for s in names]  # every scenario checked before any work
-    ensure_dir(out)
-    console = Console(stderr=True)
-    t0 = time.perf_counter()
-    with console.status("compiling the simulator (once per installation) ..."):
-        compile_s = warm_up(loaded[0])
-    cases, fast = [], []
-    for sc in loaded:
-        c, f = _scenario(sc, chosen, seed, console)
-        cases += c
-        fast += f
-    meta = {
-        "compile_wall_time": compile_s,
-        "seed": seed,
-        "version": __version__,
-        "scenarios": names,
-        "kinds": list(chosen),
-        "wall_time": time.perf_counter() - t0,
-    }
-    files = write_study(cases, out, meta, fast)
+    with claim_output_dir(out) as target:
+        t0 = time.perf_counter()
+        with spinner("compiling the simulator (once per installation) ..."):
+            compile_s = warm_up(loaded[0])
+        cases, fast = [], []
+        for sc in loaded:
+            c, f = _scenario(sc, chosen, seed)
+            cases += c
+            fast += f
+        meta = {
+            "compile_wall_time": compile_s,
+            "seed": seed,
+            "version": __version__,
+            "scenarios": names,
+            "kinds": list(chosen),
+            "wall_time": time.perf_counter() - t0,
+        }
+        files = write_study(cases, target.path, meta, fast)
+        target.finish(files, {"command": "reproduce", "seed": seed, "scenarios": names})
     if cases:
-        Console(width=200).print(study_table(cases))
+        print_table(study_table(cases))
     if fast:
-        Console(width=200).print(fast_table(fast))
-    typer.echo(
+        print_table(fast_table(fast))
+    say(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
-        "figures) in "
-        f"{meta['wall_time']:.1f} s"
+        f"figures) in {meta['wall_time']:.1f} s"
     )
 
 
-def _scenario(sc: Any, chosen: tuple[str, ...], seed: int, console: Any) -> tuple[list, list]:
+def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:
     """One scenario's cases: the paper's (cubic, quintic) and the fastest kinds' (0 or 1)."""
+    from dualarm.cli.progress import spinner
     from dualarm.plan.bound import time_optimal_bound
     from dualarm.sim import ClosedLoop
     from dualarm.study import FAST_KINDS, bound_summary, run_case, run_fast_case
 
     closed_loop = ClosedLoop(sc)
-    with console.status(f"{sc.name}: time-optimal bound ..."):
+    with spinner(f"{sc.name}: time-optimal bound ..."):
         b = time_optimal_bound(sc, closed_loop=closed_loop)
         bound = bound_summary(sc, closed_loop, b)
     cases = []
     for kind in (k for k in ("cubic", "quintic") if k in chosen):
-        with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
+        with spinner(f"{sc.name} {kind}: GA, bisection, exact ..."):
             cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
     fast_kinds = [k for k in FAST_KINDS if k in chosen]
     if not fast_kinds:
         return cases, []
-    with console.status(f"{sc.name}: the fastest kinds ...") as st:
+    with spinner(f"{sc.name}: the fastest kinds ({', '.join(fast_kinds)}) ..."):
         fast = run_fast_case(
             sc,
             fast_kinds,
@@ -112,7 +124,6 @@ def _scenario(sc: Any, chosen: tuple[str, ...], seed: int, console: Any) -> tupl
             bound=b,
             bound_summary=bound,
             polynomials={c.kind: c.bisect for c in cases},
-            progress=lambda k: st.update(f"{sc.name} {k}: planning on the closed loop ..."),
         )
     return cases, [fast]
 

@@ -11,8 +11,9 @@ import numpy as np
 from dualarm.errors import DualArmError
 from dualarm.plan.kinds import get_kind
 from dualarm.plan.polynomial import METHODS, ga_options
+from dualarm.plan.preflight import check_seed
 from dualarm.plan.result import PlanResult
-from dualarm.scenario import Scenario, load_scenario
+from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop
 
 __all__ = ["METHODS", "ga_options", "optimize"]
@@ -43,8 +44,10 @@ def optimize(
     loop : "closed" (controller in the loop; the default, and the only loop of topp, spline
         and free) or "open" (inverse dynamics of the reference; the only loop of exact)
     seed : seeds the GA and the spline's CMA-ES (the plant's noise has its own seed)
+    scenario : a :class:`Scenario`, a built-in name or a TOML path
     bounds : search interval [s]; default the scenario's optimizer.duration_bounds
-    callback : called after each GA / CMA-ES generation with its statistics
+    callback : progress: called with the statistics of each GA / CMA-ES generation, or the
+        :class:`BisectRound` of each bisection round
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
     plants : topp, spline and free only: the closed loops of plant variants to verify on (all
@@ -56,8 +59,11 @@ def optimize(
     ------
     DualArmError : unknown kind, a method or loop the kind does not have, bad bounds;
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
+    DualArmError : bad input (method, loop, seed, bounds; exit code 2), checked before any
+        search starts (:mod:`dualarm.plan.preflight`)
     """
-    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    sc = as_scenario(scenario)
+    seed = check_seed(seed)
     kind = get_kind(trajectory)
     method = kind.check_method(method)
     if loop is None:

@@ -12,6 +12,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
+from dualarm.plan.preflight import check_bounds
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult, check_options
 from dualarm.plan.search import bisect, exact
@@ -71,6 +72,7 @@ def plan_polynomial(
         )
     lo, hi = bounds
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
+    warnings = tuple(check_bounds(problem, lo, hi, method))
     t_start = time.perf_counter()
     notes: tuple[str, ...] = ()
     history: tuple[GenerationStats, ...] = ()
@@ -83,7 +85,7 @@ def plan_polynomial(
             )
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     elif method == "bisect":
-        res = bisect(problem, (lo, hi), tol)
+        res = bisect(problem, (lo, hi), tol, callback=callback)
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     else:
         ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
@@ -104,7 +106,8 @@ def plan_polynomial(
         wall_time=wall,
         version=__version__,
         history=history,
-        notes=notes,
+        notes=warnings + notes,
+        closed_loop=problem.closed_loop,
     )
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dualarm.errors import DualArmError
-from dualarm.plan.constraints import Binding
+from dualarm.sim import Binding, ClosedLoop, RobotPlan, robot_plan
 from dualarm.trajectory.polynomial import Trajectory
 
 
@@ -45,6 +45,17 @@ class PlanResult:
     history: tuple[Any, ...] = field(default=(), repr=False)
     notes: tuple[str, ...] = ()
     details: dict[str, Any] = field(default_factory=dict, repr=False)
+    closed_loop: ClosedLoop | None = field(default=None, repr=False)
+    """The scenario's closed loop the plan was made with (its model gives :meth:`plan`)."""
+
+    def plan(self, rate: float | None = None) -> RobotPlan:
+        """The plan a robot controller loads, sampled at ``rate`` [Hz] (default 1/dt): the
+        object reference, the joint reference of both arms and the feed-forward torque (the
+        controller model's inverse dynamics of the reference), from t = 0 to T_f
+        (:func:`dualarm.sim.robot_plan`; ``optimize --export`` writes it as CSV)."""
+        if self.closed_loop is None:
+            raise DualArmError("this result carries no model to compute its plan from")
+        return robot_plan(self.closed_loop, self.reference, rate)
 
     @property
     def coefficients(self) -> dict[str, list[float]] | None:

@@ -2,7 +2,16 @@
 users rely on. Everything else in ``dualarm.sim`` (the compiled kernels, their packed layout) is
 internal to this layer (docs/architecture.md)."""
 
+from dualarm.sim.constraints import (
+    CONSTRAINTS,
+    FAILURE_PENALTY,
+    Binding,
+    Margins,
+    margins_of,
+    rollout_margins,
+)
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
+from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.simulate import (
     BatchMargins,
     ClosedLoop,
@@ -13,15 +22,24 @@ from dualarm.sim.simulate import (
 )
 
 __all__ = [
+    "CONSTRAINTS",
     "DIVERGED",
+    "FAILURE_PENALTY",
     "OK",
     "SINGULAR",
     "STATUS_TEXT",
     "VIOLATION",
     "WORKSPACE",
     "BatchMargins",
+    "Binding",
     "ClosedLoop",
+    "Margins",
+    "RobotPlan",
     "Rollout",
+    "margins_of",
+    "plan_times",
+    "robot_plan",
+    "rollout_margins",
     "simulate",
     "simulate_batch",
     "warm_up",

@@ -11,7 +11,7 @@ from dualarm.study.outputs import (
     study_table,
     write_study,
 )
-from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, run_case
+from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, paper_duration, run_case
 
 __all__ = [
     "FAST_KINDS",
@@ -22,6 +22,7 @@ __all__ = [
     "fast_rows",
     "fast_table",
     "markdown_table",
+    "paper_duration",
     "run_case",
     "run_fast_case",
     "study_rows",
