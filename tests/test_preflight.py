@@ -120,7 +120,7 @@ def test_wide_duration_bounds(tmp_path):
         (["optimize", "-m"], "requires an argument"),
         (["simulate", "-T", "abc"], "--duration"),
         (["scenario", "nope"], "No such command"),
-        (["simulate", "--seed", "1"], "No such option: --seed"),
+        (["simulate", "--speed", "1"], "No such option: --speed"),
     ],
 )
 def test_usage_errors_are_one_line(args, needle):
