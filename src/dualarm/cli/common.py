@@ -94,6 +94,9 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
                 raise
             _fail(str(exc), exc.exit_code)
         except Exception as exc:
+            if _interrupted(exc):  # Ctrl-C while an extension module initialised
+                typer.echo("dualarm: interrupted", err=True)
+                raise typer.Exit(130) from None
             if debug:
                 raise
             _fail(
@@ -103,6 +106,16 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             )
 
     return wrapper
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """True when a KeyboardInterrupt is among the causes of ``exc``."""
+    seen: BaseException | None = exc
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
 
 
 def file_tag(*parts: object) -> str:
