@@ -1,0 +1,298 @@
+"""The free-path minimum-time motion: an open-loop planner over the object motion z(t).
+
+The path is free: the fastest rest-to-rest motion from the task's start to its goal under the
+torque limits of the controller's own torque map (the minimum-norm inverse dynamics of eq. 4,
+8, as ``exact`` uses it), the joint velocity and angle limits of eq. 19, and reach (both wrists
+inside their annuli, |sin q_i2| >= ``sin_margin``). It is a lower bound for every time law on
+every path, in particular for the straight path's time-optimal bound
+(:func:`dualarm.plan.bound.time_optimal_bound`).
+
+Algorithm (the NLP is :class:`dualarm.plan.free_path_problem.FreePathProblem`):
+
+1. minimum time T* with jerk piecewise constant on N equal intervals (z(t) piecewise cubic,
+   ż and z̈ continuous), constraints at the nodes and at ``subpoints`` points inside every
+   interval, from the straight-path quintic at the straight-path bound's duration (or a
+   previous solution);
+2. the time-optimal answer chatters between saturations of different joints; a second solve at
+   the fixed duration (1 + ``slack``) T* minimises the integral of the squared jerk, which
+   removes the chattering and leaves a reference the controller can track;
+3. a fine re-check on ``check_points`` uniform samples (the compiled inverse dynamics of
+   :meth:`dualarm.sim.ClosedLoop.inverse_dynamics`); when the torque (or velocity) ratio still
+   exceeds 1 + ``TORQUE_TOLERANCE`` between the constraint points, every torque limit given to
+   the NLP is shrunk by the measured excess and steps 1-2 are repeated (warm-started), at most
+   ``backoffs`` times. The limits scale used is reported.
+
+The answer is the open loop; making it executable on the closed loop (margins learned from
+simulation) is the caller's business. Units: s, m, rad, rad/s, N m.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.bound import TORQUE_TOLERANCE, TimeOptimalBound
+from dualarm.plan.free_path_problem import FreePathProblem, FreePathSolution
+from dualarm.scenario import as_array
+from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory
+
+DEFAULT_INTERVALS = 100
+DEFAULT_SUBPOINTS = 1
+SLACK = 1e-4
+"""Relative extra duration of the jerk-smoothing solve: T = (1 + SLACK) T*."""
+
+
+@dataclass(frozen=True, eq=False)
+class FreePathInfo:
+    """What the free-path planner did, and the fine re-check of its answer.
+
+    duration : T of the returned trajectory [s]; optimum : T* of the minimum-time solve [s]
+    intervals, subpoints : N and the constraint points inside each interval
+    status, iterations : IPOPT's status and iterations of the returned (last) solve;
+    status_time : the status of the last minimum-time solve; total_iterations : all solves
+    solve_wall_time : seconds in IPOPT, every solve; build_time : seconds to build the NLP
+    (0 when a built problem was passed in); wall_time : the whole call
+    max_torque_ratio, max_velocity_ratio : max |τ|/τmax and |q̇|/v_max on the fine re-check,
+    against the limits asked for; min_joint_margin : smallest distance to a joint limit [rad];
+    min_sin_elbow : smallest |sin q_i2|; check_points : samples of the re-check
+    torque_scale : factor on the torque limits given to the NLP (1 unless a back-off was needed);
+    backoffs : how many
+    torque_max : the limits asked for [N m]; bound_duration : the straight-path time-optimal
+    bound at the scenario's own limits [s] (comparison); smoothed : whether step 2 ran and
+    succeeded; solution, time_solution : the returned (smoothed) NLP solution and the
+    minimum-time one it came from (pass this info as ``warm_start`` of a later call; neither
+    is in :meth:`to_dict`)
+    """
+
+    duration: float
+    optimum: float
+    intervals: int
+    subpoints: int
+    status: str
+    iterations: int
+    status_time: str
+    total_iterations: int
+    solve_wall_time: float
+    build_time: float
+    wall_time: float
+    max_torque_ratio: float
+    max_velocity_ratio: float
+    min_joint_margin: float
+    min_sin_elbow: float
+    check_points: int
+    torque_scale: float
+    backoffs: int
+    torque_max: np.ndarray
+    bound_duration: float
+    smoothed: bool
+    solution: FreePathSolution | None = field(default=None, repr=False)
+    time_solution: FreePathSolution | None = field(default=None, repr=False)
+
+    @property
+    def ratio_to_bound(self) -> float:
+        """duration / bound_duration."""
+        return self.duration / self.bound_duration
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for k in self.__dataclass_fields__:
+            if k in ("solution", "time_solution"):
+                continue
+            v = getattr(self, k)
+            out[k] = v.tolist() if isinstance(v, np.ndarray) else v
+        out["ratio_to_bound"] = self.ratio_to_bound
+        return out
+
+
+def check_torque_max(closed_loop: ClosedLoop, torque_max: np.ndarray | None) -> np.ndarray:
+    """(6,) torque limits [N m]: ``torque_max`` when given (validated), else the model's."""
+    if torque_max is None:
+        return closed_loop.model.limits[3].copy()
+    try:
+        tm = np.asarray(torque_max, dtype=float)
+    except (TypeError, ValueError):
+        raise DualArmError(f"torque_max must be 6 numbers [N m], got {torque_max!r}") from None
+    if tm.shape != (6,):
+        raise DualArmError(f"torque_max must have shape (6,) [N m], got shape {tm.shape}")
+    if not np.all(np.isfinite(tm)) or np.any(tm <= 0):
+        raise DualArmError(f"torque_max must be finite and > 0 [N m], got {tm.tolist()}")
+    return tm
+
+
+def static_check(closed_loop: ClosedLoop, tmax: np.ndarray) -> None:
+    """InfeasibleError when holding the object at rest at the start or goal needs more than
+    ``tmax`` [N m] at some joint (no motion can then meet the limits)."""
+    sc = closed_loop.scenario
+    z = np.stack([as_array(sc.task.start), as_array(sc.task.goal)])
+    _, _, tau = closed_loop.inverse_dynamics(z, np.zeros((2, 3)), np.zeros((2, 3)))
+    over = np.abs(tau) > tmax
+    if np.any(over):
+        k, j = (int(v) for v in np.argwhere(over)[0])
+        arm, jj = divmod(j, 3)
+        raise InfeasibleError(
+            f"holding the object at the {('start', 'goal')[k]} needs |τ_{arm + 1}{jj + 1}| = "
+            f"{abs(tau[k, j]):.4g} N m > torque_max {tmax[j]:.4g} N m"
+        )
+
+
+def fine_check(closed_loop: ClosedLoop, trajectory: Trajectory, points: int) -> dict[str, float]:
+    """Max |τ|/τmax per joint (6,), max |q̇|/v_max, smallest joint margin [rad] and |sin q_i2|
+    of ``trajectory`` on ``points`` uniform samples (the compiled open loop)."""
+    t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
+    q, qd, tau = closed_loop.inverse_dynamics(*trajectory.evaluate(t))
+    lim = closed_loop.model.limits
+    return {
+        "torque": np.max(np.abs(tau), axis=0),
+        "velocity": float(np.max(np.abs(qd) / lim[2])),
+        "joint_margin": float(np.min(np.minimum(q - lim[0], lim[1] - q))),
+        "sin_elbow": float(np.min(np.abs(np.sin(q[:, [1, 4]])))),
+    }
+
+
+def _solve_pair(
+    prob: FreePathProblem,
+    tmax: np.ndarray,
+    warm: tuple[FreePathSolution, FreePathSolution] | None,
+    smooth: bool,
+) -> tuple[FreePathSolution, FreePathSolution, float, int]:
+    """Steps 1-2: the minimum-time solve, then (``smooth``) the jerk-smoothing one; each starts
+    from its counterpart in ``warm`` (a previous pair) with its multipliers when given."""
+    first = prob.solve(tmax, warm_start=warm and warm[0], multipliers=True)
+    wall, iters = first.wall_time, first.iterations
+    if not first.success and warm is not None:  # a poor warm start: once more from scratch
+        first = prob.solve(tmax)
+        wall, iters = wall + first.wall_time, iters + first.iterations
+    if not first.success:
+        raise InfeasibleError(
+            f"the free-path NLP found no minimum-time motion ({first.status}, "
+            f"{first.iterations} iterations)"
+        )
+    if not smooth:
+        return first, first, wall, iters
+    fixed = (1.0 + SLACK) * first.duration
+    if warm is not None and warm[1] is not warm[0]:
+        second = prob.solve(tmax, duration=fixed, warm_start=warm[1], multipliers=True)
+        wall, iters = wall + second.wall_time, iters + second.iterations
+    if warm is None or warm[1] is warm[0] or not second.success:
+        second = prob.solve(tmax, duration=fixed, warm_start=first)
+        wall, iters = wall + second.wall_time, iters + second.iterations
+    return first, (second if second.success else first), wall, iters
+
+
+def free_path_trajectory(
+    closed_loop: ClosedLoop,
+    torque_max: np.ndarray | None = None,
+    *,
+    intervals: int = DEFAULT_INTERVALS,
+    subpoints: int = DEFAULT_SUBPOINTS,
+    sin_margin: float = 0.1,
+    smooth: bool = True,
+    check_points: int = 20001,
+    backoffs: int = 3,
+    problem: FreePathProblem | None = None,
+    warm_start: FreePathInfo | None = None,
+    bound: TimeOptimalBound | None = None,
+) -> tuple[Trajectory, FreePathInfo]:
+    """The free-path minimum-time motion of the scenario of ``closed_loop`` (open loop).
+
+    Parameters
+    ----------
+    closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` (its ``model`` is the
+        controller's model, whose torque map and limits are used)
+    torque_max : (6,) torque limits [N m] replacing the model's ``limits[3]`` (the limits are
+        a parameter of the NLP: a smaller limit does not rebuild it)
+    intervals, subpoints, sin_margin : see :class:`FreePathProblem`; must match ``problem``
+    smooth : run the jerk-smoothing solve (step 2 of the module docstring)
+    check_points : samples of the fine re-check (>= 2)
+    backoffs : at most this many shrinks of the limits after a failed re-check
+    problem : the :class:`FreePathProblem` of this closed loop (built here if None; build it
+        once and pass it to every later call: it also holds the straight-path bound)
+    warm_start : the info of a previous call with the same ``problem``: its solutions start
+        IPOPT, with their multipliers (a re-solve with slightly changed limits then takes
+        about a third of the iterations)
+    bound : the straight-path bound, when ``problem`` is built here and the caller has it
+
+    Returns
+    -------
+    (trajectory, info) : the piecewise-cubic reference z(t), t ∈ [0, T] (kind "free"), and
+    a :class:`FreePathInfo`.
+
+    Raises
+    ------
+    DualArmError : bad arguments, a task that is not rest-to-rest, a ``problem`` built for
+        another closed loop or size; InfeasibleError : IPOPT found no motion;
+    UnreachableError : the start or goal pose is out of reach or outside the joint limits.
+    """
+    t_start = time.perf_counter()
+    tmax = check_torque_max(closed_loop, torque_max)
+    if int(check_points) < 2 or int(backoffs) < 0:
+        raise DualArmError(
+            f"need check_points >= 2 and backoffs >= 0, got {check_points}, {backoffs}"
+        )
+    build = 0.0
+    if problem is None:
+        problem = FreePathProblem(
+            closed_loop, intervals, subpoints=subpoints, sin_margin=sin_margin, bound=bound
+        )
+        build = problem.build_time
+    elif problem.closed_loop is not closed_loop:
+        raise DualArmError("problem was built for another ClosedLoop")
+    elif (problem.intervals, problem.subpoints, problem.sin_margin) != (
+        int(intervals),
+        int(subpoints),
+        float(sin_margin),
+    ):
+        raise DualArmError(
+            f"problem was built with intervals={problem.intervals}, subpoints="
+            f"{problem.subpoints}, sin_margin={problem.sin_margin}; asked for {intervals}, "
+            f"{subpoints}, {sin_margin}"
+        )
+    static_check(closed_loop, tmax)
+    scale, wall, iters, n_back = 1.0, 0.0, 0, 0
+    warm = None
+    if warm_start is not None and warm_start.solution is not None:
+        warm = (warm_start.time_solution or warm_start.solution, warm_start.solution)
+    while True:
+        first, sol, w, it = _solve_pair(problem, scale * tmax, warm, smooth)
+        wall, iters = wall + w, iters + it
+        traj = sol.trajectory("free")
+        chk = fine_check(closed_loop, traj, check_points)
+        t_ratio = float(np.max(chk["torque"] / tmax))
+        excess = max(t_ratio, chk["velocity"]) - 1.0
+        if excess <= TORQUE_TOLERANCE or n_back >= backoffs:
+            break
+        # shrink only by the torque part: velocities are checked the same way at every point
+        scale = scale / (1.0 + excess) * (1.0 - 1e-4)
+        n_back += 1
+        warm = (first, sol)
+    info = FreePathInfo(
+        duration=traj.duration,
+        optimum=first.duration,
+        intervals=problem.intervals,
+        subpoints=problem.subpoints,
+        status=sol.status,
+        iterations=sol.iterations,
+        status_time=first.status,
+        total_iterations=iters,
+        solve_wall_time=wall,
+        build_time=build,
+        wall_time=0.0,
+        max_torque_ratio=t_ratio,
+        max_velocity_ratio=chk["velocity"],
+        min_joint_margin=chk["joint_margin"],
+        min_sin_elbow=chk["sin_elbow"],
+        check_points=int(check_points),
+        torque_scale=scale,
+        backoffs=n_back,
+        torque_max=tmax,
+        bound_duration=problem.bound_duration,
+        smoothed=smooth and sol is not first,
+        solution=sol,
+        time_solution=first,
+    )
+    return traj, replace(info, wall_time=time.perf_counter() - t_start)
