@@ -29,8 +29,8 @@ simulation) is the caller's business. Units: s, m, rad, rad/s, N m.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -202,31 +202,25 @@ def free_path_trajectory(
 
     Parameters
     ----------
-    closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` (its ``model`` is the
-        controller's model, whose torque map and limits are used)
-    torque_max : (6,) torque limits [N m] replacing the model's ``limits[3]`` (the limits are
-        a parameter of the NLP: a smaller limit does not rebuild it)
+    closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` (its ``model``, the
+        controller's model, gives the torque map and the limits)
+    torque_max : (6,) torque limits [N m] replacing ``model.limits[3]`` (a parameter of the
+        NLP: other limits need no rebuild)
     intervals, subpoints, sin_margin : see :class:`FreePathProblem`; must match ``problem``
-    smooth : run the jerk-smoothing solve (step 2 of the module docstring)
-    check_points : samples of the fine re-check (>= 2)
+    smooth : run the jerk-smoothing solve; check_points : samples of the fine re-check
     backoffs : at most this many shrinks of the limits after a failed re-check
-    problem : the :class:`FreePathProblem` of this closed loop (built here if None; build it
-        once and pass it to every later call: it also holds the straight-path bound)
-    warm_start : the info of a previous call with the same ``problem``: its solutions start
-        IPOPT, with their multipliers (a re-solve with slightly changed limits then takes
-        about a third of the iterations)
-    bound : the straight-path bound, when ``problem`` is built here and the caller has it
+    problem : the :class:`FreePathProblem` of this closed loop (build it once and pass it to
+        every later call; built here if None, from ``bound`` when given)
+    warm_start : the info of a previous call with the same ``problem``: its solutions and
+        multipliers start IPOPT (a re-solve with slightly changed limits then takes about a
+        third of the iterations)
 
-    Returns
-    -------
-    (trajectory, info) : the piecewise-cubic reference z(t), t ∈ [0, T] (kind "free"), and
-    a :class:`FreePathInfo`.
+    Returns (trajectory, info): the piecewise-cubic reference z(t), t ∈ [0, T] (kind "free"),
+    and a :class:`FreePathInfo`.
 
-    Raises
-    ------
-    DualArmError : bad arguments, a task that is not rest-to-rest, a ``problem`` built for
-        another closed loop or size; InfeasibleError : IPOPT found no motion;
-    UnreachableError : the start or goal pose is out of reach or outside the joint limits.
+    Raises DualArmError (bad arguments, a task not rest-to-rest, a ``problem`` of another
+    closed loop or size), InfeasibleError (no motion found), UnreachableError (start or goal
+    out of reach or outside the joint limits).
     """
     t_start = time.perf_counter()
     tmax = check_torque_max(closed_loop, torque_max)
@@ -234,42 +228,14 @@ def free_path_trajectory(
         raise DualArmError(
             f"need check_points >= 2 and backoffs >= 0, got {check_points}, {backoffs}"
         )
-    build = 0.0
-    if problem is None:
-        problem = FreePathProblem(
-            closed_loop, intervals, subpoints=subpoints, sin_margin=sin_margin, bound=bound
-        )
-        build = problem.build_time
-    elif problem.closed_loop is not closed_loop:
-        raise DualArmError("problem was built for another ClosedLoop")
-    elif (problem.intervals, problem.subpoints, problem.sin_margin) != (
-        int(intervals),
-        int(subpoints),
-        float(sin_margin),
-    ):
-        raise DualArmError(
-            f"problem was built with intervals={problem.intervals}, subpoints="
-            f"{problem.subpoints}, sin_margin={problem.sin_margin}; asked for {intervals}, "
-            f"{subpoints}, {sin_margin}"
-        )
+    problem, build = _problem_for(closed_loop, problem, intervals, subpoints, sin_margin, bound)
     static_check(closed_loop, tmax)
-    scale, wall, iters, n_back = 1.0, 0.0, 0, 0
     warm = None
     if warm_start is not None and warm_start.solution is not None:
         warm = (warm_start.time_solution or warm_start.solution, warm_start.solution)
-    while True:
-        first, sol, w, it = _solve_pair(problem, scale * tmax, warm, smooth)
-        wall, iters = wall + w, iters + it
-        traj = sol.trajectory("free")
-        chk = fine_check(closed_loop, traj, check_points)
-        t_ratio = float(np.max(chk["torque"] / tmax))
-        excess = max(t_ratio, chk["velocity"]) - 1.0
-        if excess <= TORQUE_TOLERANCE or n_back >= backoffs:
-            break
-        # shrink only by the torque part: velocities are checked the same way at every point
-        scale = scale / (1.0 + excess) * (1.0 - 1e-4)
-        n_back += 1
-        warm = (first, sol)
+    run = _backoff_loop(problem, tmax, warm, smooth, int(check_points), int(backoffs))
+    first, sol, chk = run.first, run.solution, run.check
+    traj = sol.trajectory("free")
     info = FreePathInfo(
         duration=traj.duration,
         optimum=first.duration,
@@ -278,21 +244,82 @@ def free_path_trajectory(
         status=sol.status,
         iterations=sol.iterations,
         status_time=first.status,
-        total_iterations=iters,
-        solve_wall_time=wall,
+        total_iterations=run.iterations,
+        solve_wall_time=run.wall,
         build_time=build,
-        wall_time=0.0,
-        max_torque_ratio=t_ratio,
+        wall_time=time.perf_counter() - t_start,
+        max_torque_ratio=float(np.max(chk["torque"] / tmax)),
         max_velocity_ratio=chk["velocity"],
         min_joint_margin=chk["joint_margin"],
         min_sin_elbow=chk["sin_elbow"],
         check_points=int(check_points),
-        torque_scale=scale,
-        backoffs=n_back,
+        torque_scale=run.scale,
+        backoffs=run.backoffs,
         torque_max=tmax,
         bound_duration=problem.bound_duration,
         smoothed=smooth and sol is not first,
         solution=sol,
         time_solution=first,
     )
-    return traj, replace(info, wall_time=time.perf_counter() - t_start)
+    return traj, info
+
+
+def _problem_for(
+    closed_loop: ClosedLoop,
+    problem: FreePathProblem | None,
+    intervals: int,
+    subpoints: int,
+    sin_margin: float,
+    bound: TimeOptimalBound | None,
+) -> tuple[FreePathProblem, float]:
+    """``problem`` checked against the arguments, or a new one; with its build time (0 when
+    it was passed in)."""
+    if problem is None:
+        problem = FreePathProblem(
+            closed_loop, intervals, subpoints=subpoints, sin_margin=sin_margin, bound=bound
+        )
+        return problem, problem.build_time
+    if problem.closed_loop is not closed_loop:
+        raise DualArmError("problem was built for another ClosedLoop")
+    built = (problem.intervals, problem.subpoints, problem.sin_margin)
+    if built != (int(intervals), int(subpoints), float(sin_margin)):
+        raise DualArmError(
+            f"problem was built with intervals={built[0]}, subpoints={built[1]}, "
+            f"sin_margin={built[2]}; asked for {intervals}, {subpoints}, {sin_margin}"
+        )
+    return problem, 0.0
+
+
+class _Run(NamedTuple):
+    first: FreePathSolution
+    solution: FreePathSolution
+    check: dict[str, Any]
+    scale: float
+    wall: float
+    iterations: int
+    backoffs: int
+
+
+def _backoff_loop(
+    problem: FreePathProblem,
+    tmax: np.ndarray,
+    warm: tuple[FreePathSolution, FreePathSolution] | None,
+    smooth: bool,
+    check_points: int,
+    backoffs: int,
+) -> _Run:
+    """Steps 1-3 of the module docstring: solve, re-check, shrink the limits and re-solve
+    (warm) while the fine re-check exceeds them by more than TORQUE_TOLERANCE."""
+    scale, wall, iters, n_back = 1.0, 0.0, 0, 0
+    while True:
+        first, sol, w, it = _solve_pair(problem, scale * tmax, warm, smooth)
+        wall, iters = wall + w, iters + it
+        chk = fine_check(problem.closed_loop, sol.trajectory("free"), check_points)
+        excess = max(float(np.max(chk["torque"] / tmax)), chk["velocity"]) - 1.0
+        if excess <= TORQUE_TOLERANCE or n_back >= backoffs:
+            return _Run(first, sol, chk, scale, wall, iters, n_back)
+        # only the torque limits are a parameter; a (so far never seen) velocity excess is
+        # answered the same way, by a slower motion
+        scale = scale / (1.0 + excess) * (1.0 - 1e-4)
+        n_back += 1
+        warm = (first, sol)
