@@ -201,13 +201,11 @@ def test_closed_loop_runs_the_reference(loop, planned):
 
 def test_reduced_limits_warm_start(paper, loop, problem, planned):
     """A re-solve with 5 % smaller torque limits (no rebuild, warm-started from the previous
-    answer) is slower, respects the reduced limits on the numpy re-check, and needs fewer
-    IPOPT iterations than the cold solve."""
+    answer; the sizes taken from the problem) is slower, respects the reduced limits on the
+    numpy re-check, and needs fewer IPOPT iterations than the cold solve."""
     _, info = planned
     tmax = 0.95 * loop.model.limits[3]
-    traj2, info2 = free_path_trajectory(
-        loop, tmax, intervals=N_TEST, problem=problem, warm_start=info
-    )
+    traj2, info2 = free_path_trajectory(loop, tmax, problem=problem, warm_start=info)
     assert traj2.duration > info.duration
     np.testing.assert_array_equal(info2.torque_max, tmax)
     _assert_inside_limits(_numpy_check(paper, traj2), 0.1, tmax=tmax)
@@ -234,6 +232,20 @@ def test_info_to_dict_is_json(planned):
         assert key in d, key
     assert isinstance(info, FreePathInfo) and d["status"] == "Solve_Succeeded"
     assert d["intervals"] == N_TEST and json.loads(text)["duration"] == info.duration
+
+
+def test_figure_written(tmp_path, loop, bound, planned):
+    """The x-y figure of the free path against the straight one is written whole (PNG
+    signature, no temporary file left); fewer than two poses is refused."""
+    from dualarm.report.free_path_figure import free_path_figure
+
+    traj, _ = planned
+    out = free_path_figure(loop.model, traj, bound.reference(), tmp_path / "free.png", poses=3)
+    assert (tmp_path / "free.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert out == str(tmp_path / "free.png")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["free.png"]
+    with pytest.raises(ValueError, match="poses"):
+        free_path_figure(loop.model, traj, bound.reference(), tmp_path / "x.png", poses=1)
 
 
 # --------------------------------------------------------------------------- another robot

@@ -36,13 +36,17 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.bound import TORQUE_TOLERANCE, TimeOptimalBound
-from dualarm.plan.free_path_problem import FreePathProblem, FreePathSolution
+from dualarm.plan.free_path_problem import (
+    DEFAULT_INTERVALS,
+    DEFAULT_SIN_MARGIN,
+    DEFAULT_SUBPOINTS,
+    FreePathProblem,
+    FreePathSolution,
+)
 from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
 
-DEFAULT_INTERVALS = 100
-DEFAULT_SUBPOINTS = 1
 SLACK = 1e-4
 """Relative extra duration of the jerk-smoothing solve: T = (1 + SLACK) T*."""
 
@@ -188,9 +192,9 @@ def free_path_trajectory(
     closed_loop: ClosedLoop,
     torque_max: np.ndarray | None = None,
     *,
-    intervals: int = DEFAULT_INTERVALS,
-    subpoints: int = DEFAULT_SUBPOINTS,
-    sin_margin: float = 0.1,
+    intervals: int | None = None,
+    subpoints: int | None = None,
+    sin_margin: float | None = None,
     smooth: bool = True,
     check_points: int = 20001,
     backoffs: int = 3,
@@ -206,7 +210,9 @@ def free_path_trajectory(
         controller's model, gives the torque map and the limits)
     torque_max : (6,) torque limits [N m] replacing ``model.limits[3]`` (a parameter of the
         NLP: other limits need no rebuild)
-    intervals, subpoints, sin_margin : see :class:`FreePathProblem`; must match ``problem``
+    intervals, subpoints, sin_margin : see :class:`FreePathProblem` (None: those of
+        ``problem``, else DEFAULT_INTERVALS, DEFAULT_SUBPOINTS, DEFAULT_SIN_MARGIN); when given
+        with ``problem`` they must match it
     smooth : run the jerk-smoothing solve; check_points : samples of the fine re-check
     backoffs : at most this many shrinks of the limits after a failed re-check
     problem : the :class:`FreePathProblem` of this closed loop (build it once and pass it to
@@ -267,26 +273,29 @@ def free_path_trajectory(
 def _problem_for(
     closed_loop: ClosedLoop,
     problem: FreePathProblem | None,
-    intervals: int,
-    subpoints: int,
-    sin_margin: float,
+    intervals: int | None,
+    subpoints: int | None,
+    sin_margin: float | None,
     bound: TimeOptimalBound | None,
 ) -> tuple[FreePathProblem, float]:
     """``problem`` checked against the arguments, or a new one; with its build time (0 when
     it was passed in)."""
     if problem is None:
         problem = FreePathProblem(
-            closed_loop, intervals, subpoints=subpoints, sin_margin=sin_margin, bound=bound
+            closed_loop,
+            DEFAULT_INTERVALS if intervals is None else intervals,
+            subpoints=DEFAULT_SUBPOINTS if subpoints is None else subpoints,
+            sin_margin=DEFAULT_SIN_MARGIN if sin_margin is None else sin_margin,
+            bound=bound,
         )
         return problem, problem.build_time
     if problem.closed_loop is not closed_loop:
         raise DualArmError("problem was built for another ClosedLoop")
     built = (problem.intervals, problem.subpoints, problem.sin_margin)
-    if built != (int(intervals), int(subpoints), float(sin_margin)):
-        raise DualArmError(
-            f"problem was built with intervals={built[0]}, subpoints={built[1]}, "
-            f"sin_margin={built[2]}; asked for {intervals}, {subpoints}, {sin_margin}"
-        )
+    for name, have, want in zip(("intervals", "subpoints", "sin_margin"), built,
+                                (intervals, subpoints, sin_margin), strict=True):  # fmt: skip
+        if want is not None and type(have)(want) != have:
+            raise DualArmError(f"problem was built with {name}={have}, asked for {want}")
     return problem, 0.0
 
 

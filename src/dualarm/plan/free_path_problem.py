@@ -41,18 +41,25 @@ from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
 
+DEFAULT_INTERVALS = 100
+DEFAULT_SUBPOINTS = 1
+"""Constraint points inside each interval besides the nodes: the midpoint (N = 100: the torque
+overshoot between points is 1.7 % without it, 0.16 % with it, 0.14 % with two)."""
+DEFAULT_SIN_MARGIN = 0.1
+
 IPOPT_OPTIONS = {
     "print_level": 0,
     "sb": "yes",
     "max_iter": 1000,
     "mu_strategy": "adaptive",
-    "tol": 1e-8,
-    "acceptable_tol": 1e-6,
+    "tol": 1e-6,
+    "acceptable_tol": 1e-5,
     "linear_solver": "mumps",
 }
 """IPOPT settings of every solve (MUMPS is the linear solver casadi ships). The adaptive
 barrier update converged in about 50 iterations wherever the monotone one sometimes needed
-hundreds."""
+hundreds; tol 1e-6 instead of 1e-8 changes T* by 4e-8 relative and saves ~10 % of the
+iterations."""
 
 WARM_OPTIONS = {
     "warm_start_init_point": "yes",
@@ -127,10 +134,10 @@ class FreePathProblem:
     def __init__(
         self,
         closed_loop: ClosedLoop,
-        intervals: int = 100,
+        intervals: int = DEFAULT_INTERVALS,
         *,
-        subpoints: int = 1,
-        sin_margin: float = 0.1,
+        subpoints: int = DEFAULT_SUBPOINTS,
+        sin_margin: float = DEFAULT_SIN_MARGIN,
         bound: TimeOptimalBound | None = None,
     ) -> None:
         if int(intervals) < 4 or int(subpoints) < 0:
