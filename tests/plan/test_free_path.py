@@ -137,7 +137,7 @@ def test_brute_force_fine_grid(paper, planned):
     # the planner's own (compiled) re-check says the same
     ratio = np.max(np.abs(check["tau"]) / check["limits"][3])
     assert info.max_torque_ratio == pytest.approx(ratio, abs=1e-9)
-    assert info.check_points == CHECK
+    assert info.check_points == CHECK and info.within_limits
 
 
 def test_never_slower_than_straight_bound(planned, bound):

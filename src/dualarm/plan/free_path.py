@@ -70,7 +70,7 @@ class FreePathInfo:
     bound at the scenario's own limits [s] (comparison); smoothed : whether step 2 ran and
     succeeded; solution, time_solution : the returned (smoothed) NLP solution and the
     minimum-time one it came from (pass this info as ``warm_start`` of a later call; neither
-    is in :meth:`to_dict`)
+    is in :meth:`to_dict`); sin_margin : the reach margin the NLP used
     """
 
     duration: float
@@ -97,10 +97,26 @@ class FreePathInfo:
     solution: FreePathSolution | None = field(default=None, repr=False)
     time_solution: FreePathSolution | None = field(default=None, repr=False)
 
+    sin_margin: float = DEFAULT_SIN_MARGIN
+
     @property
     def ratio_to_bound(self) -> float:
         """duration / bound_duration."""
         return self.duration / self.bound_duration
+
+    @property
+    def within_limits(self) -> bool:
+        """The fine re-check is inside every limit to TORQUE_TOLERANCE: torque and velocity
+        ratios, joint margin (>= 0) and |sin q_i2| (>= (1 - tolerance) sin_margin). A joint or
+        reach failure would mean a motion more than π from the straight path's joint angles
+        (the NLP's unwrapping reference): it is reported, not repaired."""
+        tol = TORQUE_TOLERANCE
+        return (
+            self.max_torque_ratio <= 1.0 + tol
+            and self.max_velocity_ratio <= 1.0 + tol
+            and self.min_joint_margin >= 0.0
+            and self.min_sin_elbow >= (1.0 - tol) * self.sin_margin
+        )
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -110,6 +126,7 @@ class FreePathInfo:
             v = getattr(self, k)
             out[k] = v.tolist() if isinstance(v, np.ndarray) else v
         out["ratio_to_bound"] = self.ratio_to_bound
+        out["within_limits"] = self.within_limits
         return out
 
 
@@ -266,6 +283,7 @@ def free_path_trajectory(
         smoothed=smooth and sol is not first,
         solution=sol,
         time_solution=first,
+        sin_margin=problem.sin_margin,
     )
     return traj, info
 
