@@ -11,11 +11,13 @@ Algorithm (the NLP is :class:`dualarm.plan.free_path_problem.FreePathProblem`):
 
 1. minimum time T* with jerk piecewise constant on N equal intervals (z(t) piecewise cubic,
    ż and z̈ continuous), constraints at the nodes and at ``subpoints`` points inside every
-   interval, from the straight-path quintic at the straight-path bound's duration (or a
-   previous solution);
+   interval, from the straight-path bound's own motion sampled at the nodes (or a previous
+   solution). The straight-path quintic at the bound's duration, tried first, is far from
+   feasible in torque and made IPOPT run off (T to 30 x the optimum, no convergence);
 2. the time-optimal answer chatters between saturations of different joints; a second solve at
-   the fixed duration (1 + ``slack``) T* minimises the integral of the squared jerk, which
-   removes the chattering and leaves a reference the controller can track;
+   the fixed duration (1 + SLACK) T* minimises the integral of the squared jerk, which
+   removes the jerk peaks of the switches (the jerk energy halves at N = 100) and leaves a
+   reference the controller can track;
 3. a fine re-check on ``check_points`` uniform samples (the compiled inverse dynamics of
    :meth:`dualarm.sim.ClosedLoop.inverse_dynamics`); when the torque (or velocity) ratio still
    exceeds 1 + ``TORQUE_TOLERANCE`` between the constraint points, every torque limit given to
@@ -161,9 +163,10 @@ def static_check(closed_loop: ClosedLoop, tmax: np.ndarray) -> None:
         )
 
 
-def fine_check(closed_loop: ClosedLoop, trajectory: Trajectory, points: int) -> dict[str, float]:
-    """Max |τ|/τmax per joint (6,), max |q̇|/v_max, smallest joint margin [rad] and |sin q_i2|
-    of ``trajectory`` on ``points`` uniform samples (the compiled open loop)."""
+def fine_check(closed_loop: ClosedLoop, trajectory: Trajectory, points: int) -> dict[str, Any]:
+    """Of ``trajectory`` on ``points`` uniform samples (the compiled open loop): "torque" the
+    max |τ| per joint (6,) [N m], "velocity" max |q̇|/v_max, "joint_margin" the smallest
+    distance to a joint limit [rad], "sin_elbow" the smallest |sin q_i2|."""
     t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
     q, qd, tau = closed_loop.inverse_dynamics(*trajectory.evaluate(t))
     lim = closed_loop.model.limits
