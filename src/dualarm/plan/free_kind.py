@@ -26,6 +26,8 @@ from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
 
 FREE_PATH_MODULE = "dualarm.plan.free_path"
+PROBLEM_OPTIONS = ("intervals", "subpoints", "sin_margin")
+"""Options that shape the OCP itself (:class:`~dualarm.plan.free_path.FreePathProblem`)."""
 
 
 def _free_path_module() -> Any:
@@ -61,15 +63,24 @@ def plan_free(
     options: Mapping[str, Any] | None = None,
     **_: Any,
 ) -> PlanResult:
-    """The registry's planner of the ``free`` kind; ``options`` go to the OCP."""
+    """The registry's planner of the ``free`` kind; ``options`` go to the OCP: ``intervals``,
+    ``subpoints``, ``sin_margin`` build its problem (once), the others (``smooth``,
+    ``check_points``, ``backoffs``) each solve. Every re-plan at reduced limits starts IPOPT
+    from the previous solution."""
     free_path = _free_path_module()
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(scenario)
-    infos: list[dict[str, Any]] = []
+    opts = dict(options or {})
+    built = {k: opts.pop(k) for k in PROBLEM_OPTIONS if k in opts}
+    problem = free_path.FreePathProblem(cl, **built)
+    infos: list[Any] = []
 
     def plan(torque_max: np.ndarray) -> Trajectory:
-        tr, info = free_path.free_path_trajectory(cl, torque_max, **dict(options or {}))
-        infos.append(_info_dict(info))
+        warm = infos[-1] if infos else None
+        tr, info = free_path.free_path_trajectory(
+            cl, torque_max, problem=problem, warm_start=warm, **opts
+        )
+        infos.append(info)
         return tr
 
     ex = make_executable(plan, plants if plants is not None else cl, kind=kind)
@@ -79,7 +90,7 @@ def plan_free(
             f"the free-path optimum {ex.evaluation.duration:.6g} s lies outside the bounds "
             f"[{lo:g}, {hi:g}] s"
         )
-    details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": infos[-1]}
+    details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": _info_dict(infos[-1])}
     return verified_result(
         scenario.name,
         kind,
@@ -91,4 +102,5 @@ def plan_free(
         time.perf_counter() - t0,
         notes=ex.notes,
         details=details,
+        closed_loop=cl,
     )

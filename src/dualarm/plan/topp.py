@@ -246,4 +246,5 @@ def plan_topp(
         time.perf_counter() - t0,
         notes=t.notes,
         details=plan.details(),
+        closed_loop=as_closed_loops(loops)[0],
     )
