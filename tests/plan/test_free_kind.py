@@ -1,11 +1,13 @@
 """The ``free`` kind's adapter (dualarm.plan.free_kind) with a stand-in OCP module.
 
-The free-path optimal control lives in its own module, ``dualarm.plan.free_path``. Here a
-stand-in with the same interface (``free_path_trajectory(closed_loop, torque_max) ->
-(Trajectory, info)``: an open-loop time-optimal reference under the given limits) is put in
-``sys.modules`` for the duration of a test, to check the wiring: the registry finds it, the
-margins are learned per joint, the answer is verified on the closed loop, the details carry the
-free-path bound and the OCP's info.
+The free-path optimal control lives in its own module, ``dualarm.plan.free_path`` (tested in
+test_free_path.py). Here a stand-in with the same interface (``FreePathProblem(closed_loop,
+**shape)`` built once, ``free_path_trajectory(closed_loop, torque_max, problem=,
+warm_start=, **options) -> (Trajectory, info)``: an open-loop time-optimal reference under the
+given limits) is put in ``sys.modules`` for the duration of a test, to check the wiring without
+IPOPT: the registry finds it, the problem is built once, each re-plan is warm-started from the
+last, the margins are learned per joint, the answer is verified on the closed loop, the details
+carry the free-path bound and the OCP's info.
 """
 
 from __future__ import annotations
@@ -26,8 +28,16 @@ from dualarm.trajectory.timelaw import time_scaled
 @pytest.fixture
 def stand_in(monkeypatch):
     calls = []
+    problems = []
 
-    def free_path_trajectory(closed_loop, torque_max, **options):
+    class FreePathProblem:
+        def __init__(self, closed_loop, **shape):
+            self.closed_loop = closed_loop
+            problems.append(shape)
+
+    def free_path_trajectory(closed_loop, torque_max, *, problem, warm_start=None, **options):
+        assert problem.closed_loop is closed_loop and len(problems) == 1
+        assert (warm_start is None) == (not calls)  # every re-plan starts from the last one
         sc = closed_loop.scenario
         prof = PathLP(closed_loop).solve(torque_max, -torque_max)
         calls.append((torque_max.copy(), options))
@@ -36,6 +46,7 @@ def stand_in(monkeypatch):
 
     mod = types.ModuleType("dualarm.plan.free_path")
     mod.__spec__ = importlib.machinery.ModuleSpec("dualarm.plan.free_path", None)
+    mod.FreePathProblem = FreePathProblem
     mod.free_path_trajectory = free_path_trajectory
     monkeypatch.setitem(__import__("sys").modules, "dualarm.plan.free_path", mod)
     return calls
