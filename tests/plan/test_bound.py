@@ -205,7 +205,7 @@ def test_gravity_beyond_limits_raises(paper):
 def test_toppra_failure_is_infeasible_error(paper, monkeypatch):
     """Without the static pre-check toppra itself finds no parameterization: still an
     InfeasibleError with a clear message, never a raw toppra exception or NaN."""
-    monkeypatch.setattr(bound_mod, "_static_check", lambda *args: None)
+    monkeypatch.setattr(bound_mod, "static_check", lambda *args: None)
     with pytest.raises(InfeasibleError, match="toppra"):
         time_optimal_bound(_weak(paper, 5.0), grid_points=200)
 

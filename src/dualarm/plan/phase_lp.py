@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.bound import path_coefficients
+from dualarm.plan.straight_path import path_coefficients
 from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
