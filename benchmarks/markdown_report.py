@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from phase_kernel import markdown_kernel
+
 
 def _table(header: list[str], rows: list[list[Any]]) -> list[str]:
     """A markdown table (None cells empty), followed by a blank line."""
@@ -278,6 +280,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_header(report),
         *_rollout(report["rollout"]),
         *_batch(report["batch"]),
+        *markdown_kernel(report.get("kernel", {})),
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
         *_memory(report),

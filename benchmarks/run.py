@@ -36,6 +36,7 @@ from machine import machine_facts, numba_threading_layer, peak_rss_mib
 from markdown_report import markdown
 from phase_batch import phase_batch
 from phase_bound import phase_bound
+from phase_kernel import phase_kernel
 from phase_optimize import phase_optimize
 from phase_rollout import phase_rollout
 from targets import targets
@@ -45,6 +46,7 @@ SCHEMA = 1
 PHASES: list[tuple[str, Callable[[Config], dict[str, Any]]]] = [
     ("rollout", phase_rollout),
     ("batch", phase_batch),
+    ("kernel", phase_kernel),
     ("optimize", phase_optimize),
     ("bound", phase_bound),
 ]

@@ -195,6 +195,7 @@ class ClosedLoop:
         record: bool = True,
         stop_on_violation: bool = False,
         plants: Sequence[Scenario] | PlantBatch | None = None,
+        kernel: str = "auto",
     ) -> tuple[BatchMargins, dict[str, np.ndarray] | None]:
         """Simulate every reference; returns the margins and, when ``record``, the arrays.
 
@@ -203,7 +204,13 @@ class ClosedLoop:
         :data:`~dualarm.sim.plant.PLANT_KEYS` only, or packed by :meth:`plant_batch`; a single
         trajectory is then run on every plant. Each plant's rollout equals the one of its own
         ``ClosedLoop`` bit for bit.
+
+        ``kernel``: "auto" (one rollout: the scalar loop; more: the lane kernel, or the scalar
+        batch kernel for references of more than KMAX coefficients), or "lanes" / "scalar" to
+        force one (benchmarks and tests; the results are the same bit for bit).
         """
+        if kernel not in ("auto", "lanes", "scalar"):
+            raise SimulationError(f"unknown kernel {kernel!r} (auto, lanes or scalar)")
         trajs = list(trajectories)
         if not trajs:
             raise SimulationError("no trajectory to simulate")
@@ -268,7 +275,8 @@ class ClosedLoop:
             z0, zd0 = plants.z_start, plants.zd_start
         geo, gains, lim = self.geo, self.gains, self.lim
         rec_args = [rec[k] for k in REC_KEYS]
-        if nb == 1:  # serial: no worker threads for a single rollout
+        lanes = K <= kernels.KMAX and kernel != "scalar" and (nb > 1 or kernel == "lanes")
+        if nb == 1 and not lanes:  # serial: no worker threads for a single rollout
             rec1 = [rec[k][0] for k in REC_KEYS]
             kernels.rollout_one(
                 geo,
@@ -290,7 +298,7 @@ class ClosedLoop:
                 val[0],
                 info[0],
             )
-        elif K <= kernels.KMAX:
+        elif lanes:
             # the lane kernel: blocks of LANES rollouts, one block per thread, each block's queue
             # longest first (block w runs order[w::n_blocks])
             n_blocks = max(1, min(numba.get_num_threads(), -(-nb // kernels.LANES)))

@@ -27,6 +27,7 @@ from dualarm.sim.kernels.layout import (
     SINGULAR,
     WORKSPACE,
 )
+from dualarm.sim.kernels.libm import sincos
 
 
 @njit(cache=CACHE)
@@ -185,8 +186,7 @@ def kinematics(z, zd, geo, sing_tol, cs, cd, sd, J, Ji, A, B, qd, phid, r):
     of eq. 1; qd (6,) = A ż; phid (2,3) absolute angle rates; r (2,2) contact offsets.
     Returns a status code (layout's OK, WORKSPACE, SINGULAR or DIVERGED).
     """
-    ct = math.cos(z[2])
-    st = math.sin(z[2])
+    st, ct = sincos(z[2])  # libm's sin and cos, bit for bit
     for i in range(2):
         status = _arm_angles(z, geo, i, sing_tol, cs, cd, sd, r, ct, st)
         if status != 0:

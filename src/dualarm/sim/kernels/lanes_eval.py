@@ -99,30 +99,32 @@ def lane_estimate(R, n, qm, qdm, geo, zh, zdh):
         R[(IN_Z + 3 + a) * L + n] = zdh[a]
 
 
-@njit(cache=CACHE, error_model="numpy")
-def prepare_reference(R, LI, n, breaks, coefs, t, side):
-    """Lane n's piece of the reference at time t (zref.ref_eval's lookup and side): its
-    coefficients into COEF (when the piece changed), the time into it RTAU and RIN."""
-    P = coefs.shape[0]
-    K = coefs.shape[2]
-    t0 = breaks[0]
-    tf = breaks[P]
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def prepare_reference(R, LI, n, breaks, coefs, b, P, t, side):
+    """Lane n's piece of reference b (P pieces) at time t (zref.ref_eval's lookup and side): its
+    coefficients into COEF (when the piece changed), the time into it RTAU and RIN. Inside the
+    piece already held, the lookup is skipped (the bisection would find it again)."""
+    K = coefs.shape[3]
+    t0 = breaks[b, 0]
+    tf = breaks[b, P]
     inside = (t > t0 if side < 0 else t >= t0) and (t < tf if side > 0 else t <= tf)
     tc = min(max(t, t0), tf)
-    k = 0
-    hi = P - 1
-    while k < hi:
-        mid = (k + hi + 1) // 2
-        if tc > breaks[mid] or (side >= 0 and tc == breaks[mid]):
-            k = mid
-        else:
-            hi = mid - 1
-    R[RTAU * L + n] = tc - breaks[k]
+    k = LI[PIECE, n]
+    if not (k >= 0 and breaks[b, k] < tc and tc < breaks[b, k + 1]):
+        k = 0
+        hi = P - 1
+        while k < hi:
+            mid = (k + hi + 1) // 2
+            if tc > breaks[b, mid] or (side >= 0 and tc == breaks[b, mid]):
+                k = mid
+            else:
+                hi = mid - 1
+    R[RTAU * L + n] = tc - breaks[b, k]
     R[RIN * L + n] = 1.0 if inside else 0.0
     if LI[PIECE, n] != k:
         for a in range(3):
             for j in range(KMAX):
-                R[(COEF + KMAX * a + j) * L + n] = coefs[k, a, j] if j < K else 0.0
+                R[(COEF + KMAX * a + j) * L + n] = coefs[b, k, a, j] if j < K else 0.0
         LI[PIECE, n] = k
 
 
@@ -132,8 +134,7 @@ def references(R, LF, LI, breaks, coefs, n_pieces):
     for n in range(L):
         if LI[PART, n]:
             b = LI[ROLL, n]
-            P = n_pieces[b]
-            prepare_reference(R, LI, n, breaks[b, : P + 1], coefs[b, :P], LF[T_EVAL, n],
+            prepare_reference(R, LI, n, breaks, coefs, b, n_pieces[b], LF[T_EVAL, n],
                               LI[SIDE_EVAL, n])  # fmt: skip
     reference_lanes(R)
 

@@ -54,17 +54,18 @@ from dualarm.sim.kernels.layout import (
     SINGULAR,
     WORKSPACE,
 )
+from dualarm.sim.kernels.libm import sincos
 
 L = LANES
 
 
 @njit(cache=CACHE, error_model="numpy")
 def trig_lanes(R):
-    """CTH, STH = cos θ, sin θ of IN_Z (libm, one lane at a time)."""
+    """CTH, STH = cos θ, sin θ of IN_Z (libm's sincos, one lane at a time)."""
     for n in range(L):
-        th = R[(IN_Z + 2) * L + n]
-        R[CTH * L + n] = math.cos(th)
-        R[STH * L + n] = math.sin(th)
+        s, c = sincos(R[(IN_Z + 2) * L + n])
+        R[CTH * L + n] = c
+        R[STH * L + n] = s
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")

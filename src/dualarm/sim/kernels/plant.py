@@ -28,6 +28,7 @@ from dualarm.sim.kernels.layout import (
     GEO_SIN_GRASP,
     GEO_TURNS,
 )
+from dualarm.sim.kernels.libm import sincos
 
 # offsets into the plant's work array (at least WORK entries)
 W_BZ = 0  # (6,) B ż
@@ -149,9 +150,9 @@ def estimate(qm, qdm, geo, zh, zdh):
         w1 = qdm[3 * i]
         w2 = w1 + qdm[3 * i + 1]
         w3 = w2 + qdm[3 * i + 2]
-        c1, s1 = math.cos(p1), math.sin(p1)
-        c2, s2 = math.cos(p2), math.sin(p2)
-        c3, s3 = math.cos(p3), math.sin(p3)
+        s1, c1 = sincos(p1)  # libm's sin and cos, bit for bit
+        s2, c2 = sincos(p2)
+        s3, c3 = sincos(p3)
         ex = bx + l1 * c1 + l2 * c2 + l3 * c3
         ey = by + l1 * s1 + l2 * s2 + l3 * s3
         vx = -(l1 * s1 * w1 + l2 * s2 * w2 + l3 * s3 * w3)

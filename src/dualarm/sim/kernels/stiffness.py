@@ -104,6 +104,23 @@ def substeps_for(rate: float, dt: float) -> int:
     return max(1, math.ceil(rate * dt / STEP_RHO - 1e-12))
 
 
+_RATES: dict[bytes, float] = {}
+"""Fastest modes already estimated, keyed on the packed loop (a scenario is simulated often)."""
+
+
+def _known_rate(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
+    """:func:`fastest_mode`, remembered by the bytes of its inputs (at most 1024 loops)."""
+    parts = [np.ascontiguousarray(a, dtype=float).tobytes() for a in args[:5]]
+    parts.append(np.array([args[5], *start, *goal, float(continuous)], dtype=float).tobytes())
+    key = b"|".join(parts)
+    rate = _RATES.get(key)
+    if rate is None:
+        if len(_RATES) >= 1024:
+            _RATES.clear()
+        rate = _RATES[key] = fastest_mode(args, start, goal, continuous)
+    return rate
+
+
 def integration_substeps(
     args: tuple, start: np.ndarray, goal: np.ndarray, dt: float, continuous: bool, source: str = ""
 ) -> tuple[float, int]:
@@ -115,7 +132,7 @@ def integration_substeps(
     """
     from dualarm.errors import ScenarioError
 
-    rate = fastest_mode(args, start, goal, continuous)
+    rate = _known_rate(args, start, goal, continuous)
     n = substeps_for(rate, dt)
     if n > MAX_SUBSTEPS:
         raise ScenarioError(
