@@ -102,7 +102,10 @@ def test_writes_json_with_every_section(quick_report):
             assert r["ga"] == "6x2"
     assert isinstance(data["bound"]["available"], bool)
     assert data["memory"]["peak_rss_mib"] > 0
-    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound"}
+    assert set(data["memory"]["phases"]) == {"rollout", "batch", "kernel", "optimize", "bound"}
+    ke = data["kernel"]
+    assert {(r["batch"], r["threads"]) for r in ke["rows"]} >= {(1, 1), (8, 1)}
+    assert ke["calibration"]["gflops"] > 0
 
 
 def test_writes_markdown_tables(quick_report):

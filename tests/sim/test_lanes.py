@@ -200,3 +200,18 @@ def test_references_with_more_coefficients_use_the_scalar_batch(paper):
     one, _ = loop.run([quintic], record=False)
     np.testing.assert_array_equal(bm.margin[0], one.margin[0])
     np.testing.assert_array_equal(bm.margin[1], one.margin[0])
+
+
+def test_kernel_choice_changes_nothing(paper):
+    loop = ClosedLoop(_with(paper, "plant", initial_error=E0))
+    refs = [task_trajectory(paper, "quintic", 1.0 + 0.1 * i) for i in range(3)]
+    lanes = loop.run(refs, record=True, kernel="lanes")
+    scalar = loop.run(refs, record=True, kernel="scalar")
+    one = loop.run(refs[:1], record=True, kernel="lanes")  # a block with one busy lane
+    single = loop.run(refs[:1], record=True)  # rollout_one
+    for a, b in ((lanes, scalar), (one, single)):
+        np.testing.assert_array_equal(a[0].margin, b[0].margin)
+        for k in REC_KEYS:
+            np.testing.assert_array_equal(a[1][k], b[1][k], k)
+    with pytest.raises(dualarm.SimulationError, match="unknown kernel"):
+        loop.run(refs, kernel="gpu")

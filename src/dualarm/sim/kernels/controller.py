@@ -28,7 +28,7 @@ W_HS = 24  # (6,) H s
 WORK = 30
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def desired_wrenches(f0, f1, f2, gains, cs, r, w):
     """w[W_FD:W_FD+6] = F^d, the minimum-norm split of the object wrench (f0, f1, f2) over the
     arms (eq. 8) plus the squeeze along each contact normal, projected onto the null space of E."""
@@ -62,7 +62,7 @@ def desired_wrenches(f0, f1, f2, gains, cs, r, w):
             w[W_FD + 3 * i + 2] -= l2
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, tau, w, with_V):
     """Eq. 5-12 at the (estimated) state, kinematics already filled. Writes τ (6,).
 

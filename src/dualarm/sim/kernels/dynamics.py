@@ -24,7 +24,7 @@ from dualarm.sim.kernels.layout import (
 )
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def arm_Hv(dyn, i, cd, v0, v1, v2, out, off):
     """out[off:off+3] = H_i v = Sᵀ D S v + diag(rotor) v."""
     b = DYN_ARM * i
@@ -42,7 +42,7 @@ def arm_Hv(dyn, i, cd, v0, v1, v2, out, off):
     out[off + 0] = w2 + w1 + w0 + dyn[b + DYN_ROTOR] * v0
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def arm_Cv(dyn, i, sd, phid, v0, v1, v2, out, off):
     """out[off:off+3] += C_i(q, q̇) v = Sᵀ C_φ S v with (C_φ)_ab = M_ab sin(φa-φb) φ̇_b."""
     b = DYN_ARM * i
@@ -59,7 +59,7 @@ def arm_Cv(dyn, i, sd, phid, v0, v1, v2, out, off):
     out[off + 0] += w2 + w1 + w0
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def arm_G(dyn, i, cs, out, off):
     """out[off:off+3] += G_i = Sᵀ (g μ_a cos φ_a)."""
     b = DYN_ARM * i
@@ -71,7 +71,7 @@ def arm_G(dyn, i, cs, out, off):
     out[off + 0] += g2 + g1 + g0
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def grasp_solve(Rx, Ry, c, f0, f1, f2):
     """λ with (E Eᵀ) λ = f, E Eᵀ = [[2, 0, -Ry], [0, 2, Rx], [-Ry, Rx, c]], by elimination (eq. 8)."""
     l2 = (f2 + 0.5 * (Ry * f0 - Rx * f1)) / (c - 0.5 * (Rx * Rx + Ry * Ry))

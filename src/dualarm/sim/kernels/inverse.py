@@ -16,7 +16,7 @@ from dualarm.sim.kernels.kinematics import angles, kinematics, kinematics_buffer
 from dualarm.sim.kernels.layout import GAINS_SIZE
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def inverse_dynamics_path(geo, dyn, z, zd, zdd, q_ref, tol, q, qd, tau, status):
     """Inverse dynamics with minimum-norm force distribution along a path (the open loop).
 

@@ -30,7 +30,7 @@ from dualarm.sim.kernels.layout import (
 from dualarm.sim.kernels.libm import sincos
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def kinematics_buffers():
     """Work arrays filled by :func:`kinematics`: cs, cd, sd, J, Ji, A, B, q̇, φ̇, r."""
     return (
@@ -47,7 +47,7 @@ def kinematics_buffers():
     )
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _arm_angles(z, geo, i, sing_tol, cs, cd, sd, r, ct, st):
     """Inverse kinematics of arm i: fills cs[i], cd[i], sd[i], r[i]; returns a status code."""
     bx, by = geo[i, GEO_BASE_X], geo[i, GEO_BASE_Y]
@@ -91,7 +91,7 @@ def _arm_angles(z, geo, i, sing_tol, cs, cd, sd, r, ct, st):
     return 0
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _arm_jacobian(geo, i, cs, J, Ji):
     """Jacobian J[i] of arm i's last link (x, y, φ_3) in its joint angles, and its inverse."""
     l1, l2, l3 = geo[i, GEO_L1], geo[i, GEO_L2], geo[i, GEO_L3]
@@ -137,7 +137,7 @@ def _arm_jacobian(geo, i, cs, J, Ji):
     Ji[i, 2, 2] = m22 * inv
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _arm_velocity_maps(zd, geo, i, cs, Ji, A, B, qd, phid, r):
     """Rows 3i..3i+2 of A and B (eq. 1), q̇ = A ż and the absolute angle rates of arm i."""
     l1, l2, l3 = geo[i, GEO_L1], geo[i, GEO_L2], geo[i, GEO_L3]
@@ -177,7 +177,7 @@ def _arm_velocity_maps(zd, geo, i, cs, Ji, A, B, qd, phid, r):
             B[3 * i + a, c] = Ji[i, a, 0] * vx + Ji[i, a, 1] * vy
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def kinematics(z, zd, geo, sing_tol, cs, cd, sd, J, Ji, A, B, qd, phid, r):
     """Closed-chain kinematics at object state (z, ż) (eq. 1).
 
@@ -196,13 +196,13 @@ def kinematics(z, zd, geo, sing_tol, cs, cd, sd, J, Ji, A, B, qd, phid, r):
     return 0
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def wrap(a):
     """a wrapped into [-π, π]."""
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def angles(cs, q_prev, q):
     """Relative joint angles from the absolute cosines/sines, unwrapped next to q_prev."""
     for i in range(2):

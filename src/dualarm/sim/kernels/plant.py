@@ -39,7 +39,7 @@ W_V = 24  # (6,) H q̈ + C q̇ + G (contact wrench)
 WORK = 30
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _reduced_inertia(dyn, cd, A, w):
     """Upper triangle of M = Aᵀ H A + H_z (symmetric), column by column through H A."""
     m00 = m01 = m02 = m11 = m12 = m22 = 0.0
@@ -66,7 +66,7 @@ def _reduced_inertia(dyn, cd, A, w):
     return m00, m01, m02, m11, m12, m22
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
     """Reduced closed-chain dynamics: (Aᵀ H A + H_z) z̈ = Aᵀ (τ - F_v q̇) - Aᵀ(H B ż + C q̇ + G) - g_z.
 
@@ -106,7 +106,7 @@ def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
     return det
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, F, w):
     """F (6,) = J_B⁻ᵀ (τ - F_v q̇ - H q̈ - C q̇ - G) with q̈ = A z̈ + B ż (eq. 2)."""
     for k in range(6):
@@ -133,7 +133,7 @@ def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, 
             F[o + a] = acc
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def estimate(qm, qdm, geo, zh, zdh):
     """Object state from measured joints: forward kinematics of each arm, averaged."""
     for k in range(3):

@@ -46,7 +46,7 @@ from dualarm.sim.kernels.plant import contact_wrench, estimate, plant_accel
 from dualarm.sim.kernels.zref import ref_eval
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def step_count(t0, t_end, dt):
     """(full steps of dt, the shorter last step [s], number of steps) from t0 to t_end."""
     span = t_end - t0
@@ -56,7 +56,7 @@ def step_count(t0, t_end, dt):
     return n_full, last, n_steps
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def reset_margins(marg, marg_idx, marg_val):
     """Margins (3, 6) to +inf, their sample index to -1 and value to 0."""
     for a in range(3):
@@ -66,7 +66,7 @@ def reset_margins(marg, marg_idx, marg_val):
             marg_val[a, j] = 0.0
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def diverged(z, zd):
     """Non-finite state, or an object speed no robot reaches: the integration diverged."""
     bad = False
@@ -76,7 +76,7 @@ def diverged(z, zd):
     return bad
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def apply_torque(tau, lim, saturate, tau_app):
     """τ_applied: the command, clipped at ±τ_max when the actuators saturate."""
     for j in range(6):
@@ -86,7 +86,7 @@ def apply_torque(tau, lim, saturate, tau_app):
         tau_app[j] = ta
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val):
     """Update the smallest margins of eq. 19 with sample k; True when a limit is broken."""
     violated = False
@@ -111,7 +111,7 @@ def track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val):
     return violated
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec_qd, rec_tau,
                   rec_tapp, rec_F, rec_V):  # fmt: skip
     """Row k of the recorded arrays."""
@@ -127,7 +127,7 @@ def record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec
     rec_V[k] = V
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def measure(q, qd, noise, row, qm, qdm):
     """Measured joints: q + n_q, q̇ + n_q̇ with noise row ``row``."""
     for j in range(6):
@@ -135,7 +135,7 @@ def measure(q, qd, noise, row, qm, qdm):
         qdm[j] = qd[j] + noise[row, NOISE_QD + j]
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def next_break(breaks, ib, ta, eps):
     """The first index >= ib of a break after ta + eps (breaks.shape[0] when none)."""
     n = breaks.shape[0]
@@ -144,7 +144,7 @@ def next_break(breaks, ib, ta, eps):
     return ib
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
     """True when two reference evaluations agree to 1e-12 (relative, or absolute below 1): the
     two sides of a break where z_d, ż_d and z̈_d are continuous."""
@@ -159,7 +159,7 @@ def same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
     return same
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def rollout_one(
     geo,
     dyn_c,
@@ -409,7 +409,7 @@ def rollout_one(
     info[INFO_SAMPLES] = n_done
 
 
-@njit(cache=CACHE, parallel=True)
+@njit(cache=CACHE, error_model="numpy", parallel=True)
 def rollout_batch(
     geo,
     dyn_c,

@@ -37,7 +37,7 @@ RELATIVE_STEP = 1e-6
 """Central-difference step, relative to max(1, |component|) [m, rad, m/s, rad/s]."""
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def loop_rhs(geo, dyn_c, dyn_p, fric, gains, tol, z, zd, zr, zrd, zrdd, tau, continuous, zdd):
     """z̈ (3,) of the closed loop at (z, ż): with ``continuous`` the controller of eq. 5-12 tracks
     (z_r, ż_r, z̈_r) and writes its command into ``tau`` (6,), else ``tau`` is held. No

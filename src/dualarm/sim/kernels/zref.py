@@ -16,7 +16,7 @@ from numba import njit
 from dualarm.sim.kernels.cachedir import CACHE
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def ref_eval(breaks, coefs, t, zr, zrd, zrdd, side=0):
     """Reference z_d, ż_d, z̈_d at time t (piecewise polynomial, held at rest outside); ``side``
     at a break: 0 as ``Trajectory.evaluate``, -1 the left limit, +1 the right limit."""
