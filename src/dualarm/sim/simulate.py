@@ -19,10 +19,12 @@ from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
 from dualarm.sim.kernels.layout import (
+    OPT_SUBSTEPS,
     pack_dynamics,
     pack_gains,
     pack_geometry,
     pack_options,
+    pack_references,
 )
 from dualarm.sim.kernels.stiffness import integration_substeps
 from dualarm.sim.plant import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
@@ -225,142 +227,93 @@ class ClosedLoop:
         ends = end_times(trajs, t_end)
         if not np.all(np.isfinite(ends)) or np.any(ends <= t0):
             raise SimulationError(f"end time must be finite and after the start, got {ends}")
-        P = max(len(tr.coefs) for tr in trajs)
-        K = max(tr.coefs.shape[-1] for tr in trajs)
-        breaks = np.zeros((nb, P + 1))
-        coefs = np.zeros((nb, P, 3, K))
-        n_pieces = np.zeros(nb, dtype=np.int64)
-        for b, tr in enumerate(trajs):
-            n = len(tr.coefs)
-            n_pieces[b] = n
-            breaks[b, : n + 1] = tr.breaks
-            coefs[b, :n, :, : tr.coefs.shape[-1]] = tr.coefs
+        refs = pack_references([tr.breaks for tr in trajs], [tr.coefs for tr in trajs])
         n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
-        noisy = self.scenario.plant.has_noise
-        noise = self.noise(n_max)
         opts = pack_options(
             nb,
             dt=self.dt,
             every=self.every,
             saturate=self.scenario.plant.torque_saturation,
             stop_first=stop_on_violation,
-            noisy=noisy,
+            noisy=self.scenario.plant.has_noise,
             record=record,
             singular_tol=SINGULAR_TOL,
             t_end=ends,
             substeps=self.substeps if plants is None else plants.substeps,
         )
-        rb, rn = (nb, n_max) if record else (1, 1)
-        rec = {
-            "z": np.full((rb, rn, 3), np.nan),
-            "zd": np.full((rb, rn, 3), np.nan),
-            "q": np.full((rb, rn, 6), np.nan),
-            "qd": np.full((rb, rn, 6), np.nan),
-            "tau": np.full((rb, rn, 6), np.nan),
-            "tau_applied": np.full((rb, rn, 6), np.nan),
-            "wrench": np.full((rb, rn, 6), np.nan),
-            "V": np.full((rb, rn), np.nan),
-        }
-        marg = np.empty((nb, 3, 6))
-        idx = np.empty((nb, 3, 6), dtype=np.int64)
-        val = np.empty((nb, 3, 6))
-        info = np.zeros((nb, 2), dtype=np.int64)
         if plants is None:
-            dyn_p = np.broadcast_to(self.dyn_p, (nb, len(self.dyn_p))).copy()
-            fric = np.broadcast_to(self.fric, (nb, 6)).copy()
-            z0 = np.broadcast_to(self.z_start, (nb, 3)).copy()
-            zd0 = np.broadcast_to(self.zd_start, (nb, 3)).copy()
-        else:
-            dyn_p, fric = plants.dynamics, plants.friction
-            z0, zd0 = plants.z_start, plants.zd_start
-        geo, gains, lim = self.geo, self.gains, self.lim
-        rec_args = [rec[k] for k in REC_KEYS]
-        lanes = K <= kernels.KMAX and kernel != "scalar" and (nb > 1 or kernel == "lanes")
-        if nb == 1 and not lanes:  # serial: no worker threads for a single rollout
-            rec1 = [rec[k][0] for k in REC_KEYS]
-            kernels.rollout_one(
-                geo,
-                self.dyn_c,
-                dyn_p[0],
-                fric[0],
-                gains,
-                lim,
-                opts[0],
-                breaks[0],
-                coefs[0],
-                z0[0],
-                zd0[0],
-                self.q_ref,
-                noise,
-                *rec1,
-                marg[0],
-                idx[0],
-                val[0],
-                info[0],
+            plants = PlantBatch(
+                dynamics=np.broadcast_to(self.dyn_p, (nb, len(self.dyn_p))).copy(),
+                friction=np.broadcast_to(self.fric, (nb, 6)).copy(),
+                z_start=np.broadcast_to(self.z_start, (nb, 3)).copy(),
+                zd_start=np.broadcast_to(self.zd_start, (nb, 3)).copy(),
+                substeps=opts[:, OPT_SUBSTEPS],
             )
-        elif lanes:
-            # the lane kernel: blocks of LANES rollouts, one block per thread, each block's queue
-            # longest first (block w runs order[w::n_blocks])
-            n_blocks = max(1, min(numba.get_num_threads(), -(-nb // kernels.LANES)))
-            order = np.argsort(-(ends - t0), kind="stable")
-            kernels.rollout_lanes(
-                order,
-                n_blocks,
-                geo,
-                self.dyn_c,
-                dyn_p,
-                fric,
-                gains,
-                lim,
-                opts,
-                n_pieces,
-                breaks,
-                coefs,
-                z0,
-                zd0,
-                self.q_ref,
-                noise,
-                *rec_args,
-                marg,
-                idx,
-                val,
-                info,
-            )
-        else:
-            # the scalar batch kernel: the threads' contiguous chunks balanced, longest first,
-            # dealt round-robin
-            order = balanced_order(ends - t0, numba.get_num_threads())
-            recp = {k: v[order] for k, v in rec.items()} if record else rec
-            mo, io, vo, fo = (np.empty_like(a) for a in (marg, idx, val, info))
-            kernels.rollout_batch(
-                geo,
-                self.dyn_c,
-                dyn_p[order],
-                fric[order],
-                gains,
-                lim,
-                opts[order],
-                n_pieces[order],
-                breaks[order],
-                coefs[order],
-                z0[order],
-                zd0[order],
-                self.q_ref,
-                noise,
-                *(recp[k] for k in REC_KEYS),
-                mo,
-                io,
-                vo,
-                fo,
-            )
-            marg[order], idx[order], val[order], info[order] = mo, io, vo, fo
-            if record:
-                for k in REC_KEYS:
-                    rec[k][order] = recp[k]
+        rb, rn = (nb, n_max) if record else (1, 1)
+        rec = {k: np.full((rb, rn, 3 if k in ("z", "zd") else 6), np.nan) for k in REC_KEYS}
+        rec["V"] = np.full((rb, rn), np.nan)
+        out = (
+            np.empty((nb, 3, 6)),
+            np.empty((nb, 3, 6), dtype=np.int64),
+            np.empty((nb, 3, 6)),
+            np.zeros((nb, 2), dtype=np.int64),
+        )
+        self._launch(kernel, opts, refs, plants, self.noise(n_max), rec, out, ends - t0)
+        marg, idx, val, info = out
         times = t0[:, None, None] + self.dt * idx
         times = np.minimum(times, ends[:, None, None])
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
         return bm, (rec if record else None)
+
+    def _launch(
+        self,
+        kernel: str,
+        opts: np.ndarray,
+        refs: tuple[np.ndarray, np.ndarray, np.ndarray],
+        plants: PlantBatch,
+        noise: np.ndarray,
+        rec: dict[str, np.ndarray],
+        out: tuple[np.ndarray, ...],
+        work: np.ndarray,
+    ) -> None:
+        """Run the kernel that fits (see :meth:`run`), filling ``rec`` and ``out`` (margins,
+        their indices and values, info) in the rollouts' order; ``work`` (B,) their spans [s]."""
+        breaks, coefs, n_pieces = refs
+        nb = len(opts)
+        lanes = coefs.shape[-1] <= kernels.KMAX and kernel != "scalar"
+        lanes = lanes and (nb > 1 or kernel == "lanes")
+        g, p, q = (self.geo, self.dyn_c), plants, (self.q_ref, noise)
+        if nb == 1 and not lanes:  # serial: no worker threads for a single rollout
+            kernels.rollout_one(
+                *g, p.dynamics[0], p.friction[0], self.gains, self.lim, opts[0], breaks[0],
+                coefs[0], p.z_start[0], p.zd_start[0], *q, *(rec[k][0] for k in REC_KEYS),
+                *(a[0] for a in out),
+            )  # fmt: skip
+        elif lanes:
+            # the lane kernel: blocks of LANES rollouts, one block per thread, each block's queue
+            # longest first (block w runs order[w::n_blocks]); results land in place
+            n_blocks = max(1, min(numba.get_num_threads(), -(-nb // kernels.LANES)))
+            kernels.rollout_lanes(
+                np.argsort(-work, kind="stable"), n_blocks, *g, p.dynamics, p.friction,
+                self.gains, self.lim, opts, n_pieces, breaks, coefs, p.z_start, p.zd_start, *q,
+                *(rec[k] for k in REC_KEYS), *out,
+            )  # fmt: skip
+        else:
+            # the scalar batch kernel: the threads' contiguous chunks balanced, longest first,
+            # dealt round-robin
+            o = balanced_order(work, numba.get_num_threads())
+            shuffled = [a[o] for a in out]
+            recp = {k: v[o] for k, v in rec.items()} if rec["z"].shape[0] == nb else rec
+            kernels.rollout_batch(
+                *g, p.dynamics[o], p.friction[o], self.gains, self.lim, opts[o], n_pieces[o],
+                breaks[o], coefs[o], p.z_start[o], p.zd_start[o], *q,
+                *(recp[k] for k in REC_KEYS), *shuffled,
+            )  # fmt: skip
+            for a, b in zip(out, shuffled, strict=True):
+                a[o] = b
+            if recp is not rec:
+                for k in REC_KEYS:
+                    rec[k][o] = recp[k]
 
     def plant_batch(self, plants: Sequence[Scenario]) -> PlantBatch:
         """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``): scenarios

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from dualarm.sim.kernels.cachedir import CACHE
-from dualarm.sim.kernels.lanes_dyn import controller_lanes, plant_lanes, wrench_lanes
+from dualarm.sim.kernels.lanes_dyn import controller_lanes
 from dualarm.sim.kernels.lanes_eval import (
     apply_torque_lanes,
     command_at_estimate,
@@ -32,6 +32,7 @@ from dualarm.sim.kernels.lanes_eval import (
     references,
     take_command,
 )
+from dualarm.sim.kernels.lanes_plant import plant_lanes, wrench_lanes
 from dualarm.sim.kernels.lanes_rows import (
     DC,
     DET,
@@ -93,7 +94,7 @@ from dualarm.sim.kernels.layout import (
     SINGULAR,
     VIOLATION,
 )
-from dualarm.sim.kernels.rollout import (
+from dualarm.sim.kernels.samples import (
     record_sample,
     reset_margins,
     step_count,

@@ -11,39 +11,27 @@ from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.lanes_rows import (
-    BZ,
     CD,
     CS,
     DC,
-    DET,
-    DP,
     FD,
-    FR,
     IN_Z,
     IN_ZD,
-    JI,
     LANES,
     PHID,
-    QD,
-    QDD,
     QDDR,
     QDR,
     RC,
     SD,
-    TAU_APP,
     TAU_NEW,
     V_NEW,
-    VV,
-    ZDD,
     ZR,
     ZRD,
     ZRDD,
     A,
     B,
-    F,
     J,
     S,
-    U,
 )
 from dualarm.sim.kernels.layout import (
     DYN_ARM,
@@ -68,7 +56,8 @@ L = LANES
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
-def _r(R, row, n):
+def at(R, row, n):
+    """Row ``row`` of lane n."""
     return R[row * L + n]
 
 
@@ -79,15 +68,15 @@ def hv(R, dyn, i, n, v0, v1, v2):
     y0 = v0
     y1 = v0 + v1
     y2 = y1 + v2
-    m00, m01, m02 = _r(R, b + DYN_M00, n), _r(R, b + DYN_M01, n), _r(R, b + DYN_M02, n)
-    m11, m12, m22 = _r(R, b + DYN_M11, n), _r(R, b + DYN_M12, n), _r(R, b + DYN_M22, n)
-    c01, c02, c12 = _r(R, CD + 3 * i, n), _r(R, CD + 3 * i + 1, n), _r(R, CD + 3 * i + 2, n)
-    w0 = (m00 + _r(R, b + DYN_LINK_INERTIA, n)) * y0 + m01 * c01 * y1 + m02 * c02 * y2
-    w1 = m01 * c01 * y0 + (m11 + _r(R, b + DYN_LINK_INERTIA + 1, n)) * y1 + m12 * c12 * y2
-    w2 = m02 * c02 * y0 + m12 * c12 * y1 + (m22 + _r(R, b + DYN_LINK_INERTIA + 2, n)) * y2
-    o2 = w2 + _r(R, b + DYN_ROTOR + 2, n) * v2
-    o1 = w2 + w1 + _r(R, b + DYN_ROTOR + 1, n) * v1
-    o0 = w2 + w1 + w0 + _r(R, b + DYN_ROTOR, n) * v0
+    m00, m01, m02 = at(R, b + DYN_M00, n), at(R, b + DYN_M01, n), at(R, b + DYN_M02, n)
+    m11, m12, m22 = at(R, b + DYN_M11, n), at(R, b + DYN_M12, n), at(R, b + DYN_M22, n)
+    c01, c02, c12 = at(R, CD + 3 * i, n), at(R, CD + 3 * i + 1, n), at(R, CD + 3 * i + 2, n)
+    w0 = (m00 + at(R, b + DYN_LINK_INERTIA, n)) * y0 + m01 * c01 * y1 + m02 * c02 * y2
+    w1 = m01 * c01 * y0 + (m11 + at(R, b + DYN_LINK_INERTIA + 1, n)) * y1 + m12 * c12 * y2
+    w2 = m02 * c02 * y0 + m12 * c12 * y1 + (m22 + at(R, b + DYN_LINK_INERTIA + 2, n)) * y2
+    o2 = w2 + at(R, b + DYN_ROTOR + 2, n) * v2
+    o1 = w2 + w1 + at(R, b + DYN_ROTOR + 1, n) * v1
+    o0 = w2 + w1 + w0 + at(R, b + DYN_ROTOR, n) * v0
     return o0, o1, o2
 
 
@@ -95,11 +84,11 @@ def hv(R, dyn, i, n, v0, v1, v2):
 def cv(R, dyn, i, n, v0, v1, v2):
     """The increments of dynamics.arm_Cv (C_i v) of lane n: (w2 + w1 + w0, w2 + w1, w2)."""
     b = dyn + DYN_ARM * i
-    y0 = v0 * _r(R, PHID + 3 * i, n)
-    y1 = (v0 + v1) * _r(R, PHID + 3 * i + 1, n)
-    y2 = (v0 + v1 + v2) * _r(R, PHID + 3 * i + 2, n)
-    m01, m02, m12 = _r(R, b + DYN_M01, n), _r(R, b + DYN_M02, n), _r(R, b + DYN_M12, n)
-    s01, s02, s12 = _r(R, SD + 3 * i, n), _r(R, SD + 3 * i + 1, n), _r(R, SD + 3 * i + 2, n)
+    y0 = v0 * at(R, PHID + 3 * i, n)
+    y1 = (v0 + v1) * at(R, PHID + 3 * i + 1, n)
+    y2 = (v0 + v1 + v2) * at(R, PHID + 3 * i + 2, n)
+    m01, m02, m12 = at(R, b + DYN_M01, n), at(R, b + DYN_M02, n), at(R, b + DYN_M12, n)
+    s01, s02, s12 = at(R, SD + 3 * i, n), at(R, SD + 3 * i + 1, n), at(R, SD + 3 * i + 2, n)
     w0 = m01 * s01 * y1 + m02 * s02 * y2
     w1 = -m01 * s01 * y0 + m12 * s12 * y2
     w2 = -m02 * s02 * y0 - m12 * s12 * y1
@@ -110,9 +99,9 @@ def cv(R, dyn, i, n, v0, v1, v2):
 def gv(R, dyn, i, n):
     """The increments of dynamics.arm_G (G_i) of lane n: (g2 + g1 + g0, g2 + g1, g2)."""
     b = dyn + DYN_ARM * i
-    g0 = _r(R, b + DYN_GRAVITY, n) * _r(R, CS + 6 * i, n)
-    g1 = _r(R, b + DYN_GRAVITY + 1, n) * _r(R, CS + 6 * i + 2, n)
-    g2 = _r(R, b + DYN_GRAVITY + 2, n) * _r(R, CS + 6 * i + 4, n)
+    g0 = at(R, b + DYN_GRAVITY, n) * at(R, CS + 6 * i, n)
+    g1 = at(R, b + DYN_GRAVITY + 1, n) * at(R, CS + 6 * i + 2, n)
+    g2 = at(R, b + DYN_GRAVITY + 2, n) * at(R, CS + 6 * i + 4, n)
     return g2 + g1 + g0, g2 + g1, g2
 
 
@@ -140,8 +129,8 @@ def _grasp(Rx, Ry, c, f0, f1, f2):
 def _desired(R, n, f0, f1, f2, q0, q1, squeeze):
     """FD rows of lane n: controller.desired_wrenches with squeeze forces q0, q1 [N] (``squeeze``:
     a literal, whether any is non-zero)."""
-    r00, r01 = _r(R, RC, n), _r(R, RC + 1, n)
-    r10, r11 = _r(R, RC + 2, n), _r(R, RC + 3, n)
+    r00, r01 = at(R, RC, n), at(R, RC + 1, n)
+    r10, r11 = at(R, RC + 2, n), at(R, RC + 3, n)
     Rx = r00 + r10
     Ry = r01 + r11
     c = 2.0 + r00 * r00 + r01 * r01 + r10 * r10 + r11 * r11  # x**2 is x*x exactly
@@ -153,10 +142,10 @@ def _desired(R, n, f0, f1, f2, q0, q1, squeeze):
     d2 = l2
     d5 = l2
     if squeeze:
-        fx0 = q0 * _r(R, CS + 4, n)
-        fy0 = q0 * _r(R, CS + 5, n)
-        fx1 = q1 * _r(R, CS + 10, n)
-        fy1 = q1 * _r(R, CS + 11, n)
+        fx0 = q0 * at(R, CS + 4, n)
+        fy0 = q0 * at(R, CS + 5, n)
+        fx1 = q1 * at(R, CS + 10, n)
+        fy1 = q1 * at(R, CS + 11, n)
         d0 += fx0
         d1 += fy0
         d3 += fx1
@@ -188,15 +177,15 @@ def _desired(R, n, f0, f1, f2, q0, q1, squeeze):
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _map_rows(R, n, k, zdr0, zdr1, zdr2, zddr0, zddr1, zddr2, s00, s01, s02):
     """Row k of q̇_r = A ż_r, q̈_r = A z̈_r + B ż_r and s = A s0 (lane n)."""
-    a0, a1, a2 = _r(R, A + 3 * k, n), _r(R, A + 3 * k + 1, n), _r(R, A + 3 * k + 2, n)
+    a0, a1, a2 = at(R, A + 3 * k, n), at(R, A + 3 * k + 1, n), at(R, A + 3 * k + 2, n)
     R[(QDR + k) * L + n] = a0 * zdr0 + a1 * zdr1 + a2 * zdr2
     R[(QDDR + k) * L + n] = (
         a0 * zddr0
         + a1 * zddr1
         + a2 * zddr2
-        + _r(R, B + 3 * k, n) * zdr0
-        + _r(R, B + 3 * k + 1, n) * zdr1
-        + _r(R, B + 3 * k + 2, n) * zdr2
+        + at(R, B + 3 * k, n) * zdr0
+        + at(R, B + 3 * k + 1, n) * zdr1
+        + at(R, B + 3 * k + 2, n) * zdr2
     )
     R[(S + k) * L + n] = a0 * s00 + a1 * s01 + a2 * s02
 
@@ -207,16 +196,16 @@ def _arm_command(R, n, i):
     o = 3 * i
     hcg(
         R, DC, i, n,
-        _r(R, QDDR + o, n), _r(R, QDDR + o + 1, n), _r(R, QDDR + o + 2, n),
-        _r(R, QDR + o, n), _r(R, QDR + o + 1, n), _r(R, QDR + o + 2, n),
+        at(R, QDDR + o, n), at(R, QDDR + o + 1, n), at(R, QDDR + o + 2, n),
+        at(R, QDR + o, n), at(R, QDR + o + 1, n), at(R, QDR + o + 2, n),
         TAU_NEW,
     )  # fmt: skip
-    f0, f1, f2 = _r(R, FD + o, n), _r(R, FD + o + 1, n), _r(R, FD + o + 2, n)
+    f0, f1, f2 = at(R, FD + o, n), at(R, FD + o + 1, n), at(R, FD + o + 2, n)
     for a in range(3):  # J_iᵀ F_i^d
         jf = (
-            _r(R, J + 9 * i + a, n) * f0
-            + _r(R, J + 9 * i + 3 + a, n) * f1
-            + _r(R, J + 9 * i + 6 + a, n) * f2
+            at(R, J + 9 * i + a, n) * f0
+            + at(R, J + 9 * i + 3 + a, n) * f1
+            + at(R, J + 9 * i + 6 + a, n) * f2
         )
         R[(TAU_NEW + o + a) * L + n] += jf
 
@@ -229,18 +218,18 @@ def _controller_loop(R, gains, squeeze):
     ks0, ks1, ks2 = gains[GAIN_KS], gains[GAIN_KS + 1], gains[GAIN_KS + 2]
     ks3, ks4, ks5 = gains[GAIN_KS + 3], gains[GAIN_KS + 4], gains[GAIN_KS + 5]
     for n in range(L):
-        m = _r(R, DC + DYN_OBJECT_MASS, n)
-        inertia = _r(R, DC + DYN_OBJECT_INERTIA, n)
-        zdr0 = _r(R, ZRD, n) + g0 * (_r(R, ZR, n) - _r(R, IN_Z, n))
-        zdr1 = _r(R, ZRD + 1, n) + g1 * (_r(R, ZR + 1, n) - _r(R, IN_Z + 1, n))
-        zdr2 = _r(R, ZRD + 2, n) + g2 * (_r(R, ZR + 2, n) - _r(R, IN_Z + 2, n))
-        zddr0 = _r(R, ZRDD, n) + g0 * (_r(R, ZRD, n) - _r(R, IN_ZD, n))
-        zddr1 = _r(R, ZRDD + 1, n) + g1 * (_r(R, ZRD + 1, n) - _r(R, IN_ZD + 1, n))
-        zddr2 = _r(R, ZRDD + 2, n) + g2 * (_r(R, ZRD + 2, n) - _r(R, IN_ZD + 2, n))
-        s00 = _r(R, IN_ZD, n) - zdr0
-        s01 = _r(R, IN_ZD + 1, n) - zdr1
-        s02 = _r(R, IN_ZD + 2, n) - zdr2
-        f1 = m * zddr1 + _r(R, DC + DYN_OBJECT_WEIGHT, n)
+        m = at(R, DC + DYN_OBJECT_MASS, n)
+        inertia = at(R, DC + DYN_OBJECT_INERTIA, n)
+        zdr0 = at(R, ZRD, n) + g0 * (at(R, ZR, n) - at(R, IN_Z, n))
+        zdr1 = at(R, ZRD + 1, n) + g1 * (at(R, ZR + 1, n) - at(R, IN_Z + 1, n))
+        zdr2 = at(R, ZRD + 2, n) + g2 * (at(R, ZR + 2, n) - at(R, IN_Z + 2, n))
+        zddr0 = at(R, ZRDD, n) + g0 * (at(R, ZRD, n) - at(R, IN_ZD, n))
+        zddr1 = at(R, ZRDD + 1, n) + g1 * (at(R, ZRD + 1, n) - at(R, IN_ZD + 1, n))
+        zddr2 = at(R, ZRDD + 2, n) + g2 * (at(R, ZRD + 2, n) - at(R, IN_ZD + 2, n))
+        s00 = at(R, IN_ZD, n) - zdr0
+        s01 = at(R, IN_ZD + 1, n) - zdr1
+        s02 = at(R, IN_ZD + 2, n) - zdr2
+        f1 = m * zddr1 + at(R, DC + DYN_OBJECT_WEIGHT, n)
         _desired(R, n, m * zddr0, f1, inertia * zddr2, q0, q1, squeeze)
         _map_rows(R, n, 0, zdr0, zdr1, zdr2, zddr0, zddr1, zddr2, s00, s01, s02)
         _map_rows(R, n, 1, zdr0, zdr1, zdr2, zddr0, zddr1, zddr2, s00, s01, s02)
@@ -250,12 +239,12 @@ def _controller_loop(R, gains, squeeze):
         _map_rows(R, n, 5, zdr0, zdr1, zdr2, zddr0, zddr1, zddr2, s00, s01, s02)
         _arm_command(R, n, 0)
         _arm_command(R, n, 1)
-        R[TAU_NEW * L + n] -= ks0 * _r(R, S, n)
-        R[(TAU_NEW + 1) * L + n] -= ks1 * _r(R, S + 1, n)
-        R[(TAU_NEW + 2) * L + n] -= ks2 * _r(R, S + 2, n)
-        R[(TAU_NEW + 3) * L + n] -= ks3 * _r(R, S + 3, n)
-        R[(TAU_NEW + 4) * L + n] -= ks4 * _r(R, S + 4, n)
-        R[(TAU_NEW + 5) * L + n] -= ks5 * _r(R, S + 5, n)
+        R[TAU_NEW * L + n] -= ks0 * at(R, S, n)
+        R[(TAU_NEW + 1) * L + n] -= ks1 * at(R, S + 1, n)
+        R[(TAU_NEW + 2) * L + n] -= ks2 * at(R, S + 2, n)
+        R[(TAU_NEW + 3) * L + n] -= ks3 * at(R, S + 3, n)
+        R[(TAU_NEW + 4) * L + n] -= ks4 * at(R, S + 4, n)
+        R[(TAU_NEW + 5) * L + n] -= ks5 * at(R, S + 5, n)
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -270,175 +259,22 @@ def controller_lanes(R, gains, with_V):
         return
     g0, g1, g2 = gains[GAIN_GAMMA], gains[GAIN_GAMMA + 1], gains[GAIN_GAMMA + 2]
     for n in range(L):  # eq. 13
-        m = _r(R, DC + DYN_OBJECT_MASS, n)
-        inertia = _r(R, DC + DYN_OBJECT_INERTIA, n)
-        s00 = _r(R, IN_ZD, n) - (_r(R, ZRD, n) + g0 * (_r(R, ZR, n) - _r(R, IN_Z, n)))
-        s01 = _r(R, IN_ZD + 1, n) - (
-            _r(R, ZRD + 1, n) + g1 * (_r(R, ZR + 1, n) - _r(R, IN_Z + 1, n))
+        m = at(R, DC + DYN_OBJECT_MASS, n)
+        inertia = at(R, DC + DYN_OBJECT_INERTIA, n)
+        s00 = at(R, IN_ZD, n) - (at(R, ZRD, n) + g0 * (at(R, ZR, n) - at(R, IN_Z, n)))
+        s01 = at(R, IN_ZD + 1, n) - (
+            at(R, ZRD + 1, n) + g1 * (at(R, ZR + 1, n) - at(R, IN_Z + 1, n))
         )
-        s02 = _r(R, IN_ZD + 2, n) - (
-            _r(R, ZRD + 2, n) + g2 * (_r(R, ZR + 2, n) - _r(R, IN_Z + 2, n))
+        s02 = at(R, IN_ZD + 2, n) - (
+            at(R, ZRD + 2, n) + g2 * (at(R, ZR + 2, n) - at(R, IN_Z + 2, n))
         )
         V = 0.5 * (m * (s00 * s00 + s01 * s01) + inertia * s02 * s02)
-        h0, h1, h2 = hv(R, DC, 0, n, _r(R, S, n), _r(R, S + 1, n), _r(R, S + 2, n))
-        h3, h4, h5 = hv(R, DC, 1, n, _r(R, S + 3, n), _r(R, S + 4, n), _r(R, S + 5, n))
-        V += 0.5 * _r(R, S, n) * h0
-        V += 0.5 * _r(R, S + 1, n) * h1
-        V += 0.5 * _r(R, S + 2, n) * h2
-        V += 0.5 * _r(R, S + 3, n) * h3
-        V += 0.5 * _r(R, S + 4, n) * h4
-        V += 0.5 * _r(R, S + 5, n) * h5
+        h0, h1, h2 = hv(R, DC, 0, n, at(R, S, n), at(R, S + 1, n), at(R, S + 2, n))
+        h3, h4, h5 = hv(R, DC, 1, n, at(R, S + 3, n), at(R, S + 4, n), at(R, S + 5, n))
+        V += 0.5 * at(R, S, n) * h0
+        V += 0.5 * at(R, S + 1, n) * h1
+        V += 0.5 * at(R, S + 2, n) * h2
+        V += 0.5 * at(R, S + 3, n) * h3
+        V += 0.5 * at(R, S + 4, n) * h4
+        V += 0.5 * at(R, S + 5, n) * h5
         R[V_NEW * L + n] = V
-
-
-@njit(cache=CACHE, error_model="numpy", inline="always")
-def _inertia_column(R, n, c):
-    """Column c of Aᵀ H A (lane n), through H A[:, c] summed over the six joints in order."""
-    o0, o1, o2 = hv(R, DP, 0, n, _r(R, A + c, n), _r(R, A + 3 + c, n), _r(R, A + 6 + c, n))
-    o3, o4, o5 = hv(R, DP, 1, n, _r(R, A + 9 + c, n), _r(R, A + 12 + c, n), _r(R, A + 15 + c, n))
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    a0 += _r(R, A, n) * o0
-    a1 += _r(R, A + 1, n) * o0
-    a2 += _r(R, A + 2, n) * o0
-    a0 += _r(R, A + 3, n) * o1
-    a1 += _r(R, A + 4, n) * o1
-    a2 += _r(R, A + 5, n) * o1
-    a0 += _r(R, A + 6, n) * o2
-    a1 += _r(R, A + 7, n) * o2
-    a2 += _r(R, A + 8, n) * o2
-    a0 += _r(R, A + 9, n) * o3
-    a1 += _r(R, A + 10, n) * o3
-    a2 += _r(R, A + 11, n) * o3
-    a0 += _r(R, A + 12, n) * o4
-    a1 += _r(R, A + 13, n) * o4
-    a2 += _r(R, A + 14, n) * o4
-    a0 += _r(R, A + 15, n) * o5
-    a1 += _r(R, A + 16, n) * o5
-    a2 += _r(R, A + 17, n) * o5
-    return a0, a1, a2
-
-
-@njit(cache=CACHE, error_model="numpy", inline="always")
-def _generalised_force(R, n, k):
-    """U row k (lane n) += F_v q̇ - τ_applied, and its three contributions to Aᵀ U."""
-    u = _r(R, U + k, n) + (_r(R, FR + k, n) * _r(R, QD + k, n) - _r(R, TAU_APP + k, n))
-    return _r(R, A + 3 * k, n) * u, _r(R, A + 3 * k + 1, n) * u, _r(R, A + 3 * k + 2, n) * u
-
-
-@njit(cache=CACHE, error_model="numpy", inline="always")
-def _bz_row(R, n, k, zd0, zd1, zd2):
-    R[(BZ + k) * L + n] = (
-        _r(R, B + 3 * k, n) * zd0 + _r(R, B + 3 * k + 1, n) * zd1 + _r(R, B + 3 * k + 2, n) * zd2
-    )
-
-
-@njit(cache=CACHE, error_model="numpy", inline="always")
-def _arm_bias(R, n, i):
-    """U rows of arm i (lane n) = H_i B ż + C_i q̇ + G_i."""
-    o = 3 * i
-    hcg(
-        R, DP, i, n,
-        _r(R, BZ + o, n), _r(R, BZ + o + 1, n), _r(R, BZ + o + 2, n),
-        _r(R, QD + o, n), _r(R, QD + o + 1, n), _r(R, QD + o + 2, n),
-        U,
-    )  # fmt: skip
-
-
-@njit(cache=CACHE, error_model="numpy")
-def plant_lanes(R):
-    """ZDD and DET of every lane: plant.plant_accel at IN_ZD under TAU_APP with the plant's
-    dynamics DP and friction FR."""
-    for n in range(L):
-        zd0, zd1, zd2 = _r(R, IN_ZD, n), _r(R, IN_ZD + 1, n), _r(R, IN_ZD + 2, n)
-        _bz_row(R, n, 0, zd0, zd1, zd2)
-        _bz_row(R, n, 1, zd0, zd1, zd2)
-        _bz_row(R, n, 2, zd0, zd1, zd2)
-        _bz_row(R, n, 3, zd0, zd1, zd2)
-        _bz_row(R, n, 4, zd0, zd1, zd2)
-        _bz_row(R, n, 5, zd0, zd1, zd2)
-        _arm_bias(R, n, 0)
-        _arm_bias(R, n, 1)
-        r0 = 0.0
-        r1 = -_r(R, DP + DYN_OBJECT_WEIGHT, n)
-        r2 = 0.0
-        x0, x1, x2 = _generalised_force(R, n, 0)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 1)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 2)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 3)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 4)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 5)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        # reduced inertia Aᵀ H A + H_z (upper triangle), column by column through H A
-        m00, m01, m02 = _inertia_column(R, n, 0)
-        _, m11, m12 = _inertia_column(R, n, 1)
-        _, _, m22 = _inertia_column(R, n, 2)
-        m00 += _r(R, DP + DYN_OBJECT_MASS, n)
-        m11 += _r(R, DP + DYN_OBJECT_MASS, n)
-        m22 += _r(R, DP + DYN_OBJECT_INERTIA, n)
-        c00 = m11 * m22 - m12 * m12
-        c01 = m12 * m02 - m01 * m22
-        c02 = m01 * m12 - m11 * m02
-        det = m00 * c00 + m01 * c01 + m02 * c02
-        inv = 1.0 / det
-        c11 = m00 * m22 - m02 * m02
-        c12 = m02 * m01 - m00 * m12
-        c22 = m00 * m11 - m01 * m01
-        R[ZDD * L + n] = (c00 * r0 + c01 * r1 + c02 * r2) * inv
-        R[(ZDD + 1) * L + n] = (c01 * r0 + c11 * r1 + c12 * r2) * inv
-        R[(ZDD + 2) * L + n] = (c02 * r0 + c12 * r1 + c22 * r2) * inv
-        R[DET * L + n] = det
-
-
-@njit(cache=CACHE, error_model="numpy")
-def wrench_lanes(R):
-    """F of every lane: plant.contact_wrench at IN_ZD with ZDD under TAU_APP."""
-    for n in range(L):
-        zd0, zd1, zd2 = _r(R, IN_ZD, n), _r(R, IN_ZD + 1, n), _r(R, IN_ZD + 2, n)
-        a0, a1, a2 = _r(R, ZDD, n), _r(R, ZDD + 1, n), _r(R, ZDD + 2, n)
-        for k in range(6):
-            R[(QDD + k) * L + n] = (
-                _r(R, A + 3 * k, n) * a0
-                + _r(R, A + 3 * k + 1, n) * a1
-                + _r(R, A + 3 * k + 2, n) * a2
-                + _r(R, B + 3 * k, n) * zd0
-                + _r(R, B + 3 * k + 1, n) * zd1
-                + _r(R, B + 3 * k + 2, n) * zd2
-            )
-        for i in range(2):
-            o = 3 * i
-            hcg(
-                R, DP, i, n,
-                _r(R, QDD + o, n), _r(R, QDD + o + 1, n), _r(R, QDD + o + 2, n),
-                _r(R, QD + o, n), _r(R, QD + o + 1, n), _r(R, QD + o + 2, n),
-                VV,
-            )  # fmt: skip
-        for i in range(2):
-            o = 3 * i
-            for a in range(3):
-                acc = 0.0
-                for c in range(3):
-                    acc += _r(R, JI + 9 * i + 3 * c + a, n) * (
-                        _r(R, TAU_APP + o + c, n)
-                        - _r(R, FR + o + c, n) * _r(R, QD + o + c, n)
-                        - _r(R, VV + o + c, n)
-                    )
-                R[(F + o + a) * L + n] = acc

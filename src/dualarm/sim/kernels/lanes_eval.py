@@ -12,8 +12,9 @@ from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.kinematics import wrap
-from dualarm.sim.kernels.lanes_dyn import controller_lanes, plant_lanes
+from dualarm.sim.kernels.lanes_dyn import controller_lanes
 from dualarm.sim.kernels.lanes_kin import kinematics_lanes, reference_lanes, trig_lanes
+from dualarm.sim.kernels.lanes_plant import plant_lanes
 from dualarm.sim.kernels.lanes_rows import (
     COEF,
     CS,

@@ -51,7 +51,7 @@ from dualarm.sim.kernels.lanes_state import (
     K,
     T,
 )
-from dualarm.sim.kernels.rollout import (
+from dualarm.sim.kernels.samples import (
     next_break,
     same_reference,
 )

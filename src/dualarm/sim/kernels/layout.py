@@ -147,6 +147,25 @@ def pack_gains(gamma: np.ndarray, Ks: np.ndarray, squeeze: np.ndarray) -> np.nda
     return gains
 
 
+def pack_references(
+    breaks: list[np.ndarray], coefs: list[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Piecewise-polynomial references padded to one batch: breaks (B, P+1) [s], coefficients
+    (B, P, 3, K) (zeros past each reference's pieces and degree) and the pieces of each (B,)."""
+    nb = len(breaks)
+    P = max(len(c) for c in coefs)
+    K = max(c.shape[-1] for c in coefs)
+    out_b = np.zeros((nb, P + 1))
+    out_c = np.zeros((nb, P, 3, K))
+    n_pieces = np.zeros(nb, dtype=np.int64)
+    for b, (br, c) in enumerate(zip(breaks, coefs, strict=True)):
+        n = len(c)
+        n_pieces[b] = n
+        out_b[b, : n + 1] = br
+        out_c[b, :n, :, : c.shape[-1]] = c
+    return out_b, out_c, n_pieces
+
+
 def pack_options(
     n: int,
     *,

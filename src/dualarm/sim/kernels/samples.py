@@ -1,0 +1,138 @@
+"""The per-sample pieces of the rollout loop (:mod:`~dualarm.sim.kernels.rollout`): the sample
+grid, the divergence check, the applied torque, the margins of eq. 19, the record of a sample, the
+noisy measurement and the reference's breaks. Layouts: :mod:`~dualarm.sim.kernels.layout`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dualarm.sim.kernels.cachedir import CACHE
+from dualarm.sim.kernels.layout import (
+    DIVERGENCE_SPEED,
+    LIM_Q_MAX,
+    LIM_Q_MIN,
+    LIM_QD_MAX,
+    LIM_TAU_MAX,
+    MARGIN_ANGLE,
+    MARGIN_TORQUE,
+    MARGIN_VELOCITY,
+    NOISE_Q,
+    NOISE_QD,
+)
+
+
+@njit(cache=CACHE, error_model="numpy")
+def step_count(t0, t_end, dt):
+    """(full steps of dt, the shorter last step [s], number of steps) from t0 to t_end."""
+    span = t_end - t0
+    n_full = int(math.floor(span / dt + 1e-9))
+    last = span - n_full * dt
+    n_steps = n_full + (1 if last > 1e-12 * max(1.0, span) else 0)
+    return n_full, last, n_steps
+
+
+@njit(cache=CACHE, error_model="numpy")
+def reset_margins(marg, marg_idx, marg_val):
+    """Margins (3, 6) to +inf, their sample index to -1 and value to 0."""
+    for a in range(3):
+        for j in range(6):
+            marg[a, j] = np.inf
+            marg_idx[a, j] = -1
+            marg_val[a, j] = 0.0
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def diverged(z, zd):
+    """Non-finite state, or an object speed no robot reaches: the integration diverged."""
+    bad = False
+    for a in range(3):
+        if not (math.isfinite(z[a]) and abs(zd[a]) < DIVERGENCE_SPEED):
+            bad = True
+    return bad
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def apply_torque(tau, lim, saturate, tau_app):
+    """τ_applied: the command, clipped at ±τ_max when the actuators saturate."""
+    for j in range(6):
+        ta = tau[j]
+        if saturate:
+            ta = min(max(ta, -lim[LIM_TAU_MAX, j]), lim[LIM_TAU_MAX, j])
+        tau_app[j] = ta
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val):
+    """Update the smallest margins of eq. 19 with sample k; True when a limit is broken."""
+    violated = False
+    for j in range(6):
+        m0 = min(q[j] - lim[LIM_Q_MIN, j], lim[LIM_Q_MAX, j] - q[j])
+        m1 = 1.0 - abs(qd[j]) / lim[LIM_QD_MAX, j]
+        m2 = 1.0 - abs(tau[j]) / lim[LIM_TAU_MAX, j]
+        if m0 < marg[MARGIN_ANGLE, j]:
+            marg[MARGIN_ANGLE, j] = m0
+            marg_idx[MARGIN_ANGLE, j] = k
+            marg_val[MARGIN_ANGLE, j] = q[j]
+        if m1 < marg[MARGIN_VELOCITY, j]:
+            marg[MARGIN_VELOCITY, j] = m1
+            marg_idx[MARGIN_VELOCITY, j] = k
+            marg_val[MARGIN_VELOCITY, j] = qd[j]
+        if m2 < marg[MARGIN_TORQUE, j]:
+            marg[MARGIN_TORQUE, j] = m2
+            marg_idx[MARGIN_TORQUE, j] = k
+            marg_val[MARGIN_TORQUE, j] = tau[j]
+        if m0 < 0.0 or m1 < 0.0 or m2 < 0.0:
+            violated = True
+    return violated
+
+
+@njit(cache=CACHE, error_model="numpy")
+def record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec_qd, rec_tau,
+                  rec_tapp, rec_F, rec_V):  # fmt: skip
+    """Row k of the recorded arrays."""
+    for a in range(3):
+        rec_z[k, a] = z[a]
+        rec_zd[k, a] = zd[a]
+    for j in range(6):
+        rec_q[k, j] = q[j]
+        rec_qd[k, j] = qd[j]
+        rec_tau[k, j] = tau[j]
+        rec_tapp[k, j] = tau_app[j]
+        rec_F[k, j] = F[j]
+    rec_V[k] = V
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def measure(q, qd, noise, row, qm, qdm):
+    """Measured joints: q + n_q, q̇ + n_q̇ with noise row ``row``."""
+    for j in range(6):
+        qm[j] = q[j] + noise[row, NOISE_Q + j]
+        qdm[j] = qd[j] + noise[row, NOISE_QD + j]
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def next_break(breaks, ib, ta, eps):
+    """The first index >= ib of a break after ta + eps (breaks.shape[0] when none)."""
+    n = breaks.shape[0]
+    while ib < n and breaks[ib] <= ta + eps:
+        ib += 1
+    return ib
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
+    """True when two reference evaluations agree to 1e-12 (relative, or absolute below 1): the
+    two sides of a break where z_d, ż_d and z̈_d are continuous."""
+    same = True
+    for a in range(3):
+        if (
+            abs(zr[a] - zr2[a]) > 1e-12 * (1.0 + abs(zr[a]))
+            or abs(zrd[a] - zrd2[a]) > 1e-12 * (1.0 + abs(zrd[a]))
+            or abs(zrdd[a] - zrdd2[a]) > 1e-12 * (1.0 + abs(zrdd[a]))
+        ):
+            same = False
+    return same
