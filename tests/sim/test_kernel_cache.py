@@ -9,6 +9,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from numba.core import config
@@ -98,3 +99,18 @@ def test_edited_helper_recompiles_and_unchanged_source_loads_from_cache(tmp_path
     # the edit is in effect: arm 1's shoulder now carries its first link's gravity term twice
     assert edited["tau"][0] != first["tau"][0]
     assert edited["tau"][3] != first["tau"][3]
+
+
+def test_stale_cache_directories_of_other_hashes_are_removed(tmp_path):
+    current = tmp_path / (cachedir.PREFIX + "a" * 16)
+    recent = tmp_path / (cachedir.PREFIX + "b" * 16)
+    stale = tmp_path / (cachedir.PREFIX + "c" * 16)
+    other = tmp_path / "unrelated"
+    for d in (current, recent, stale, other):
+        d.mkdir()
+    week = cachedir.STALE_S + 60.0
+    os.utime(stale, (time.time() - week, time.time() - week))
+    os.utime(other, (time.time() - week, time.time() - week))
+    os.utime(current, (time.time() - week, time.time() - week))  # in use, however old
+    assert cachedir.prune(current) == [stale]
+    assert current.is_dir() and recent.is_dir() and other.is_dir() and not stale.exists()

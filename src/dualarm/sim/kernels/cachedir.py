@@ -7,7 +7,8 @@ at ``<root>/dualarm-kernels-<hash16>``, the hash over all ``.py`` files of the p
 gives a fresh directory, an unchanged tree loads from the old one. ``<root>`` is an explicit
 ``NUMBA_CACHE_DIR`` when the user set one, else the package's ``__pycache__``, else the user's
 cache directory; with none writable the kernels compile without caching. The global setting is
-restored once the package is imported (other numba users see their own).
+restored once the package is imported (other numba users see their own). Directories of other
+hashes untouched for STALE_S are removed (each edit of a kernel source leaves one, ~5 MB).
 """
 
 from __future__ import annotations
@@ -15,12 +16,16 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import shutil
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 PREFIX = "dualarm-kernels-"
+STALE_S = 7 * 86400.0
+"""Age [s] after which another hash's cache directory is removed."""
 
 
 def source_hash(package_dir: Path = PACKAGE_DIR) -> str:
@@ -64,7 +69,25 @@ def cache_directory(
     return None
 
 
+def prune(current: Path, stale_s: float = STALE_S) -> list[Path]:
+    """Remove the sibling cache directories of other hashes not modified for ``stale_s``
+    seconds; returns those removed."""
+    gone = []
+    now = time.time()
+    for d in current.parent.glob(PREFIX + "*"):
+        try:
+            old = d != current and d.is_dir() and now - d.stat().st_mtime > stale_s
+        except OSError:
+            continue
+        if old:
+            shutil.rmtree(d, ignore_errors=True)
+            gone.append(d)
+    return gone
+
+
 CACHE_DIR = cache_directory()
+if CACHE_DIR is not None:
+    prune(CACHE_DIR)
 CACHE = CACHE_DIR is not None
 """The ``cache=`` flag of every kernel's ``njit``."""
 
