@@ -112,7 +112,17 @@ def test_writes_json_with_every_section(quick_report):
             assert r["ga"] == "6x2"
     assert isinstance(data["bound"]["available"], bool)
     assert data["memory"]["peak_rss_mib"] > 0
-    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound", "kinds"}
+    assert set(data["memory"]["phases"]) == {
+        "rollout",
+        "batch",
+        "kernel",
+        "optimize",
+        "bound",
+        "kinds",
+    }
+    ke = data["kernel"]
+    assert {(r["batch"], r["threads"]) for r in ke["rows"]} >= {(1, 1), (8, 1)}
+    assert ke["calibration"]["gflops"] > 0
     kinds = {(r["scenario"], r["kind"]) for r in data["kinds"]["rows"]}
     assert kinds == {(s, k) for s in ("paper", "realistic") for k in ("topp", "spline", "free")}
     for r in data["kinds"]["rows"]:
