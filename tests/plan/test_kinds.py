@@ -10,7 +10,8 @@ import pytest
 
 import dualarm
 from dualarm import DualArmError
-from dualarm.plan.kinds import KINDS, available_kinds, get_kind, reference_for
+from dualarm.plan.kinds import KINDS, available_kinds, get_kind
+from dualarm.plan.optimize import reference_for
 from dualarm.trajectory import task_trajectory
 
 FREE_PRESENT = importlib.util.find_spec("dualarm.plan.free_path") is not None

@@ -148,7 +148,7 @@ def _reference(
     closed_loop: Any,
 ) -> tuple[Any, str]:
     """The reference to run and its label, from exactly one of --duration and --reference."""
-    from dualarm.plan.kinds import reference_for
+    from dualarm.plan.optimize import reference_for
     from dualarm.trajectory import reference_trajectory
 
     if (duration is None) == (reference is None):

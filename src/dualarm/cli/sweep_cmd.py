@@ -1,4 +1,4 @@
-"""``dualarm sweep``: a parameter sweep (DESIGN.md §12) on Dask, resumable, with a progress bar."""
+"""``dualarm sweep``: a parameter sweep (README "Sweeps") on Dask, resumable, with a progress bar."""
 
 from __future__ import annotations
 
@@ -14,7 +14,9 @@ from dualarm.cli.common import DebugOpt, app, guarded
 @app.command()
 @guarded
 def sweep(
-    spec: Annotated[Path, typer.Argument(help="The sweep spec (TOML, DESIGN.md section 12).")],
+    spec: Annotated[
+        Path, typer.Argument(help="The sweep spec (TOML; the README's Sweeps section).")
+    ],
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")],
     scheduler: Annotated[
         str | None,

@@ -2,8 +2,8 @@
 of the registry :mod:`dualarm.plan.kinds`."""
 
 from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
-from dualarm.plan.kinds import KINDS, Kind, get_kind, reference_for
-from dualarm.plan.optimize import METHODS, optimize
+from dualarm.plan.kinds import KINDS, Kind, get_kind
+from dualarm.plan.optimize import METHODS, optimize, reference_for
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
 from dualarm.plan.search import bisect, exact

@@ -32,9 +32,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from dualarm.errors import DualArmError
-from dualarm.scenario import Scenario
-from dualarm.sim import ClosedLoop
-from dualarm.trajectory.polynomial import Trajectory, task_trajectory
 
 
 @dataclass(frozen=True)
@@ -131,24 +128,3 @@ def get_kind(name: str) -> Kind:
 def available_kinds() -> tuple[str, ...]:
     """The kinds whose planner can run here."""
     return tuple(k for k, v in KINDS.items() if v.available)
-
-
-def reference_for(
-    scenario: Scenario,
-    kind: str,
-    duration: float,
-    *,
-    seed: int = 0,
-    closed_loop: ClosedLoop | None = None,
-) -> Trajectory:
-    """The ``kind``'s reference lasting ``duration`` [s] (see the module docstring: for topp,
-    spline and free the optimised one, stretched in time)."""
-    from dualarm.trajectory.timelaw import time_scaled
-
-    k = get_kind(kind)
-    if k.polynomial:
-        return task_trajectory(scenario, kind, duration)
-    from dualarm.plan.optimize import optimize
-
-    res = optimize(scenario, kind, seed=seed, closed_loop=closed_loop)
-    return time_scaled(res.reference, duration)

@@ -15,6 +15,8 @@ from dualarm.plan.preflight import check_seed
 from dualarm.plan.result import PlanResult
 from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory, task_trajectory
+from dualarm.trajectory.timelaw import time_scaled
 
 __all__ = ["METHODS", "ga_options", "optimize"]
 
@@ -91,3 +93,20 @@ def optimize(
         plants=plants,
         options=options,
     )
+
+
+def reference_for(
+    scenario: Scenario,
+    kind: str,
+    duration: float,
+    *,
+    seed: int = 0,
+    closed_loop: ClosedLoop | None = None,
+) -> Trajectory:
+    """The ``kind``'s reference lasting ``duration`` [s] (:mod:`dualarm.plan.kinds`: for topp,
+    spline and free the optimised one, stretched in time)."""
+    k = get_kind(kind)
+    if k.polynomial:
+        return task_trajectory(scenario, kind, duration)
+    res = optimize(scenario, kind, seed=seed, closed_loop=closed_loop)
+    return time_scaled(res.reference, duration)

@@ -8,14 +8,12 @@ from dualarm.sim.constraints import (
     Binding,
     Margins,
     margins_of,
-    rollout_margins,
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
+from dualarm.sim.rollout import BatchMargins, Rollout, rollout_margins
 from dualarm.sim.simulate import (
-    BatchMargins,
     ClosedLoop,
-    Rollout,
     simulate,
     simulate_batch,
     warm_up,

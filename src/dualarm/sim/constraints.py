@@ -12,14 +12,10 @@ uses the same evaluation (``dualarm.plan.constraints`` re-exports it). Units: ra
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dualarm.errors import distinct
-
-if TYPE_CHECKING:
-    from dualarm.sim.simulate import Rollout
 
 CONSTRAINTS = ("joint_angle", "joint_velocity", "torque")
 """The constraint kinds of eq. 19, in the order of the rows of :class:`Margins`."""
@@ -146,12 +142,3 @@ def margins_of(
     margin = np.take_along_axis(m, k[:, None, :], axis=1)[:, 0, :]
     value = np.stack([vals[i, k[i], cols] for i in range(3)])
     return Margins(margin, t[k], value, limits, status, reason)
-
-
-def rollout_margins(rollout: Rollout) -> Margins:
-    """Margins of a recorded :class:`~dualarm.sim.simulate.Rollout` (the controller's torque)."""
-    limits = np.stack(list(rollout.limits.values()))  # the rows of DualArmSystem.limits
-    reason = "" if rollout.status_code == 0 else rollout.status
-    return margins_of(
-        rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason
-    )

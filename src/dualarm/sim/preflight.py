@@ -14,9 +14,11 @@ import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError, UnreachableError
 from dualarm.scenario import as_array
+from dualarm.sim.sampling import sample_count
 
 if TYPE_CHECKING:
-    from dualarm.sim.simulate import ClosedLoop
+    from dualarm.model.system import DualArmSystem
+    from dualarm.scenario import Scenario
     from dualarm.trajectory.polynomial import Trajectory
 
 MAX_RECORD_BYTES = 2 * 1024**3
@@ -29,33 +31,26 @@ ROLLOUT_FLOATS = 16
 """Floats a Rollout adds per sample: t, the reference z, ż, z̈ (3 each) and the contact frame (6)."""
 
 
-def check_plant_start(loop: ClosedLoop) -> None:
-    """The plant's start pose (task.start + plant.initial_error) is reachable by both arms.
+def check_plant_start(sc: Scenario, plant_model: DualArmSystem, z_start: np.ndarray) -> None:
+    """The plant's start pose ``z_start`` (task.start + plant.initial_error) is reachable by
+    both arms of ``plant_model``.
 
     Raises ScenarioError naming ``plant.initial_error`` (the task's own start is checked by
     the model when the start configuration is computed).
     """
-    sc = loop.scenario
     err = as_array(sc.plant.initial_error)
     if not np.any(err):
         return
     try:
-        loop.plant_model.raw_joint_angles(loop.z_start)
+        plant_model.raw_joint_angles(z_start)
     except UnreachableError as exc:
-        z = ", ".join(f"{v:.6g}" for v in loop.z_start)
+        z = ", ".join(f"{v:.6g}" for v in z_start)
         raise ScenarioError(
             sc.source,
             "plant.initial_error",
             f"{list(sc.plant.initial_error)} puts the object's start at z = [{z}], where arm "
             f"{exc.arm} is {exc.reason}",
         ) from None
-
-
-def sample_count(span: float, dt: float) -> int:
-    """Samples of a run of ``span`` seconds at step ``dt`` (as ``sample_times`` makes them),
-    counted without making them."""
-    n_full = int(np.floor(span / dt + 1e-9))
-    return n_full + 1 + (1 if span - n_full * dt > 1e-12 * max(1.0, span) else 0)
 
 
 def record_bytes(n_rollouts: int, n_samples: int) -> int:
@@ -65,12 +60,11 @@ def record_bytes(n_rollouts: int, n_samples: int) -> int:
     return 8 * n_rollouts * n_samples * (kernel + ROLLOUT_FLOATS)
 
 
-def check_record_size(
-    loop: ClosedLoop, trajectories: Sequence[Trajectory], ends: np.ndarray
-) -> None:
-    """SimulationError (bad input) when recording these runs would exceed MAX_RECORD_BYTES."""
+def check_record_size(dt: float, trajectories: Sequence[Trajectory], ends: np.ndarray) -> None:
+    """SimulationError (bad input) when recording these runs at step ``dt`` [s] would exceed
+    MAX_RECORD_BYTES."""
     counts = [
-        sample_count(float(e) - tr.t0, loop.dt) if np.isfinite(e) and e > tr.t0 else 0
+        sample_count(float(e) - tr.t0, dt) if np.isfinite(e) and e > tr.t0 else 0
         for tr, e in zip(trajectories, ends, strict=True)
     ]
     n = max(counts, default=0)
@@ -79,7 +73,7 @@ def check_record_size(
         return
     span = float(np.max(ends - np.array([tr.t0 for tr in trajectories])))
     raise SimulationError(
-        f"simulating {span:g} s at dt = {loop.dt:g} s records {n:,} samples per run "
+        f"simulating {span:g} s at dt = {dt:g} s records {n:,} samples per run "
         f"({need / 1024**3:.3g} GiB for {len(counts)} run{'s' if len(counts) != 1 else ''}), "
         f"beyond the {MAX_RECORD_BYTES / 1024**3:g} GiB limit: use a shorter duration or "
         f"end time, or a larger simulation.dt"

@@ -8,8 +8,7 @@ at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
-from functools import cached_property
+from dataclasses import replace
 
 import numba
 import numpy as np
@@ -19,7 +18,6 @@ from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
-from dualarm.sim.constraints import Margins, rollout_margins
 from dualarm.sim.kernels.layout import (
     OPT_SUBSTEPS,
     pack_dynamics,
@@ -31,132 +29,11 @@ from dualarm.sim.kernels.layout import (
 from dualarm.sim.kernels.stiffness import integration_substeps
 from dualarm.sim.plant import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
 from dualarm.sim.preflight import check_plant_start, check_record_size
+from dualarm.sim.rollout import LIMIT_KEYS, BatchMargins, Rollout
+from dualarm.sim.sampling import balanced_order, end_times, sample_times
 from dualarm.trajectory.polynomial import Trajectory
 
-LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
-"""Names of the rows of ``DualArmSystem.limits``, as a :class:`Rollout` carries them."""
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
-
-
-def end_times(
-    trajectories: Sequence[Trajectory], t_end: Sequence[float] | float | None
-) -> np.ndarray:
-    """(B,) end time [s] of each rollout: ``t_end`` (one for all, or one each), else each
-    reference's own end."""
-    if t_end is None:
-        return np.array([tr.breaks[-1] for tr in trajectories], dtype=float)
-    return np.broadcast_to(np.asarray(t_end, dtype=float), (len(trajectories),)).copy()
-
-
-def sample_times(t0: float, t_end: float, dt: float) -> np.ndarray:
-    """(N,) sample times t0 + k dt [s], the last one at ``t_end`` (a shorter last step when the
-    span is not a multiple of dt, up to a 1e-9 dt rounding allowance), as the kernel steps."""
-    span = t_end - t0
-    n_full = int(np.floor(span / dt + 1e-9))
-    extra = 1 if span - n_full * dt > 1e-12 * max(1.0, span) else 0
-    t = t0 + dt * np.arange(n_full + 1 + extra, dtype=float)
-    t[-1] = min(t[-1], t_end)
-    return t
-
-
-def balanced_order(work: np.ndarray, n_threads: int) -> np.ndarray:
-    """A permutation of the batch so that equal contiguous chunks (one per thread, as the
-    parallel loop splits them) carry similar work: longest first, dealt round-robin."""
-    by_size = np.argsort(-np.asarray(work), kind="stable")
-    n = max(1, int(n_threads))
-    return np.concatenate([by_size[i::n] for i in range(n)])
-
-
-@dataclass(frozen=True, eq=False)
-class Rollout:
-    """One closed-loop run. Arrays have one row per sample.
-
-    t (N,) [s]; z, zd (N, 3) object pose and velocity; z_ref, zd_ref, zdd_ref (N, 3) reference;
-    e_p (N, 3) = z_ref - z; q, qd (N, 6) joint angles [rad] and velocities [rad/s] of the plant;
-    tau (N, 6) controller output [N m] (the command in effect); tau_applied (N, 6) after
-    saturation; wrench (N, 6) each arm's wrench on the object (f_x, f_y, m) in the base frame;
-    contact (N, 2, 3) the same as (normal f, tangential λ, moment m); V (N,) eq. 13.
-    ``margins`` and ``feasible`` are its verdict under eq. 19 (:mod:`dualarm.sim.constraints`).
-    """
-
-    scenario: str
-    trajectory: Trajectory
-    t: np.ndarray
-    z: np.ndarray
-    zd: np.ndarray
-    z_ref: np.ndarray
-    zd_ref: np.ndarray
-    zdd_ref: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    tau: np.ndarray
-    tau_applied: np.ndarray
-    wrench: np.ndarray
-    contact: np.ndarray
-    V: np.ndarray
-    status_code: int
-    limits: dict[str, np.ndarray] = field(repr=False)
-
-    @property
-    def e_p(self) -> np.ndarray:
-        """(N, 3) tracking error z_ref - z (eq. 5)."""
-        return self.z_ref - self.z
-
-    @property
-    def status(self) -> str:
-        return kernels.STATUS_TEXT[self.status_code]
-
-    @property
-    def completed(self) -> bool:
-        """True when the run reached its end time."""
-        return self.status_code == kernels.OK
-
-    @cached_property
-    def margins(self) -> Margins:
-        """The constraint margins of eq. 19 over every recorded sample."""
-        return rollout_margins(self)
-
-    @property
-    def covers_motion(self) -> bool:
-        """True when the samples reach the end of the reference (not cut short by ``t_end``)."""
-        return len(self.t) > 0 and self.t[-1] >= self.trajectory.breaks[-1] - 1e-9 * max(
-            1.0, abs(self.trajectory.breaks[-1])
-        )
-
-    @property
-    def feasible(self) -> bool:
-        """True when the run completed the whole motion inside every limit of eq. 19 (a run
-        stopped before the reference's end is not a verdict on the motion)."""
-        return self.completed and self.covers_motion and self.margins.feasible
-
-    def grasp_summary(self) -> dict[str, list[float]]:
-        """Per contact: the smallest normal force [N] (negative: the arm pulls on the object,
-        which a rigid, bonded grasp allows and a pressing one does not), the largest
-        tangential force [N] and the largest moment [N m], over the run."""
-        c = self.contact
-        return {
-            "min_normal_force": c[:, :, 0].min(axis=0).tolist(),
-            "max_abs_tangential_force": np.abs(c[:, :, 1]).max(axis=0).tolist(),
-            "max_abs_moment": np.abs(c[:, :, 2]).max(axis=0).tolist(),
-        }
-
-
-@dataclass(frozen=True)
-class BatchMargins:
-    """Constraint tracking from the kernel, for a batch of B rollouts.
-
-    margin (B, 3, 6): per kind (joint angle [rad], velocity, torque [normalised]) and joint the
-    smallest margin; index (B, 3, 6): sample where it occurred; value (B, 3, 6): the joint angle,
-    velocity or torque there; status (B,); samples (B,) samples evaluated; times (B, 3, 6) the
-    time of each index [s].
-    """
-
-    margin: np.ndarray
-    index: np.ndarray
-    value: np.ndarray
-    status: np.ndarray
-    samples: np.ndarray
-    times: np.ndarray
 
 
 class ClosedLoop:
@@ -189,7 +66,7 @@ class ClosedLoop:
         self.q_ref = m.start_configuration
         self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
         self.zd_start = as_array(scenario.task.start_velocity)
-        check_plant_start(self)
+        check_plant_start(scenario, self.plant_model, self.z_start)
         # RK4 steps per sample period: from the closed loop's fastest mode along the path
         # (sim/kernels/stiffness.py); ``substeps`` overrides the choice (tests)
         args = (self.geo, self.dyn_c, self.dyn_p, self.fric, self.gains, SINGULAR_TOL)
@@ -451,7 +328,7 @@ def simulate_batch(
     """
     scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
     loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
-    check_record_size(loop, trajectories, end_times(trajectories, t_end))
+    check_record_size(loop.dt, trajectories, end_times(trajectories, t_end))
     bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
     assert rec is not None
     out = []

@@ -1,4 +1,4 @@
-"""The axes of a sweep: dotted keys into the scenario schema (DESIGN.md §4, §12) and their
+"""The axes of a sweep: dotted keys into the scenario schema (``dualarm scenario show``, README "Sweeps") and their
 values.
 
 A key is ``gravity`` or ``<table>.<field>`` (``object.mass``, ``task.goal``,

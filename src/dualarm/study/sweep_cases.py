@@ -49,7 +49,7 @@ class Case:
 
 @dataclass(frozen=True)
 class Row:
-    """One case and trajectory kind: the answer or why there is none (DESIGN.md §12)."""
+    """One case and trajectory kind: the answer or why there is none (README "Sweeps")."""
 
     key: str
     case: int

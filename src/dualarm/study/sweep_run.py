@@ -1,6 +1,6 @@
 """Running a sweep on Dask distributed: ``dualarm.sweep(spec, client=None)``.
 
-The engine (DESIGN.md §12):
+The engine (README "Sweeps"):
 
 1. The spec is parsed and every case resolved and validated before any work starts
    (:mod:`dualarm.study.sweep_spec`, :mod:`dualarm.study.sweep_cases`); invalid cases become

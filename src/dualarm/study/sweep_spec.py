@@ -1,4 +1,4 @@
-"""Sweep specifications (DESIGN.md §12): a base scenario, the planning, and axes whose product
+"""Sweep specifications (README "Sweeps"): a base scenario, the planning, and axes whose product
 is the set of cases.
 
 A spec is a TOML file::
@@ -171,7 +171,7 @@ def parse_sweep_spec(
 
 
 def robust_supported() -> bool:
-    """True when the installed planner takes ``robust=`` (DESIGN.md §11)."""
+    """True when the installed planner takes ``robust=`` (README "Robust planning")."""
     return "robust" in inspect.signature(optimize).parameters
 
 

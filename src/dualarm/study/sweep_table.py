@@ -1,4 +1,4 @@
-"""The results of a sweep: one tidy row per case and trajectory (DESIGN.md §12), on disk.
+"""The results of a sweep: one tidy row per case and trajectory (README "Sweeps"), on disk.
 
 Layout of the output folder ``DIR``:
 

@@ -2,7 +2,7 @@
 wrench, and the controller's estimate of the object state from measured joints.
 
 Twins: :meth:`dualarm.model.system.DualArmSystem.forward_dynamics` and
-:func:`dualarm.sim.scipy_twin.estimate_object_state`.
+:func:`dualarm.control.estimate.estimate_object_state`.
 """
 
 from __future__ import annotations
