@@ -1,7 +1,7 @@
 """The layer rules of docs/architecture.md, read from the imports of every module under src/.
 
 Imports run one way: cli -> study -> {report, plan} -> sim -> control -> {model, trajectory}
--> scenario -> {errors, version}. Peers in braces do not import each other. Besides the order:
+-> scenario -> uncertainty (the schema of scenario's [uncertainty] section) -> {errors, version}. Peers in braces do not import each other. Besides the order:
 - nothing inside the package imports the package root (``dualarm/__init__.py``);
 - outside ``sim`` no module imports the compiled kernels; ``plan`` imports ``dualarm.sim``
   itself (its public names), no submodule of it;
@@ -30,6 +30,7 @@ LAYERS = {
     "trajectory": 3,
     "scenario": 2,
     "scenarios": 2,
+    "uncertainty": 1.5,
     "errors": 1,
     "version": 1,
 }

@@ -1,9 +1,10 @@
 """Scenarios: the robot, object, task, controller, plant and optimizer settings of one study.
 
 A scenario is a TOML file (schema in DESIGN.md §4) loaded into frozen dataclasses. Built-in
-scenarios (``paper``, ``realistic``) ship as package data and are addressed by name; any other
-argument is a path. Every mistake is a :class:`~dualarm.errors.ScenarioError` naming the file,
-the key and the reason.
+scenarios (``paper``, ``realistic``, ``uncertain``) ship as package data and are addressed by
+name; any other argument is a path. Every mistake is a :class:`~dualarm.errors.ScenarioError`
+naming the file, the key and the reason. The optional ``[uncertainty]`` section (DESIGN.md §11)
+is parsed by :mod:`dualarm.uncertainty`.
 
 Units: SI throughout (m, rad, s, kg, N, N m).
 """
@@ -21,8 +22,9 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError
+from dualarm.uncertainty import UncertaintyParams, parse_uncertainty
 
-BUILTIN_SCENARIOS = ("paper", "realistic")
+BUILTIN_SCENARIOS = ("paper", "realistic", "uncertain")
 
 
 def _spec(
@@ -142,6 +144,7 @@ class Scenario:
     plant: PlantParams
     simulation: SimulationParams
     optimizer: OptimizerParams
+    uncertainty: UncertaintyParams | None = None
     source: str = field(default="", compare=False)
 
     def replace(self, **sections: Any) -> Scenario:
@@ -158,6 +161,7 @@ class Scenario:
         d = dataclasses.asdict(self)
         d.pop("source")
         d["arms"] = [dict(a) for a in d["arms"]]
+        _uncertainty_to_dict(self, d)
         return _plain(d)
 
 
@@ -294,7 +298,7 @@ def _check_cross(sc: Scenario, src: str) -> None:
 
 def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     """Validate TOML data (already parsed) and build a :class:`Scenario`."""
-    top = {"name", "gravity", "arms", *list(_SECTIONS)}
+    top = {"name", "gravity", "arms", *list(_SECTIONS), "uncertainty"}
     for key in data:
         if key not in top:
             raise ScenarioError(source, key, f"unknown key (known keys: {', '.join(sorted(top))})")
@@ -315,11 +319,12 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     sections = {k: _convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
     sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
     _check_cross(sc, source)
-    return sc
+    return _with_uncertainty(sc, data, source)
 
 
 def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
-    """Load a built-in scenario by name (``paper``, ``realistic``) or a TOML file by path."""
+    """Load a built-in scenario by name (``paper``, ``realistic``, ``uncertain``) or a TOML file
+    by path."""
     if isinstance(name_or_path, str) and name_or_path in BUILTIN_SCENARIOS:
         text = resources.files("dualarm").joinpath(f"scenarios/{name_or_path}.toml").read_text()
         source = name_or_path
@@ -348,6 +353,8 @@ def dumps_scenario(sc: Scenario) -> str:
         lines += ["", "[[arms]]"] + [f"{k} = {_toml(v)}" for k, v in arm.items()]
     for sec in _SECTIONS:
         lines += ["", f"[{sec}]"] + [f"{k} = {_toml(v)}" for k, v in d[sec].items()]
+    if sc.uncertainty is not None:
+        lines += ["", *sc.uncertainty.toml_lines()]
     return "\n".join(lines) + "\n"
 
 
@@ -359,6 +366,24 @@ def _toml(v: Any) -> str:
     if isinstance(v, list):
         return "[" + ", ".join(_toml(x) for x in v) + "]"
     return repr(v)
+
+
+# ---- [uncertainty] (DESIGN.md §11; schema and sampling in dualarm.uncertainty) -----------------
+def _with_uncertainty(sc: Scenario, data: dict[str, Any], source: str) -> Scenario:
+    """``sc`` with its optional [uncertainty] section (absent: None, old files stay valid)."""
+    if "uncertainty" not in data:
+        return sc
+    plant_keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
+    return dataclasses.replace(
+        sc, uncertainty=parse_uncertainty(data["uncertainty"], plant_keys, source)
+    )
+
+
+def _uncertainty_to_dict(sc: Scenario, d: dict[str, Any]) -> None:
+    """Replace the dataclass form of [uncertainty] in ``d`` by its TOML form (or drop it)."""
+    d.pop("uncertainty", None)
+    if sc.uncertainty is not None:
+        d["uncertainty"] = sc.uncertainty.to_dict()
 
 
 def as_array(values: tuple[float, ...]) -> np.ndarray:

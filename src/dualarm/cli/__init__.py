@@ -11,6 +11,7 @@ from dualarm.cli import (  # noqa: F401  (each module registers its commands on 
     bound_cmd,
     optimize_cmd,
     reproduce_cmd,
+    robustness_cmd,
     scenario_cmd,
     simulate_cmd,
 )

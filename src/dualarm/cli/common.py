@@ -87,3 +87,14 @@ def check_kind(kind: str) -> None:
         raise DualArmError(
             f"--trajectory must be one of {', '.join(POLYNOMIAL_KINDS)}, got {kind!r}"
         )
+
+
+def format_plant(values: dict[str, Any], keys: tuple[str, ...] | None = None) -> str:
+    """Plant values as ``key = value, ...`` (only ``keys`` when given), numbers to 4-5 digits."""
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, tuple | list):
+            return "[" + ", ".join(fmt(x) for x in v) + "]"
+        return f"{v:.5g}" if isinstance(v, float) else str(v)
+
+    return ", ".join(f"{k} = {fmt(v)}" for k, v in values.items() if keys is None or k in keys)

@@ -14,6 +14,7 @@ from dualarm.cli.common import (
     ScenarioOpt,
     app,
     check_kind,
+    format_plant,
     guarded,
 )
 from dualarm.errors import DualArmError
@@ -36,9 +37,26 @@ def optimize(
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    robust: Annotated[
+        bool,
+        typer.Option(
+            "--robust",
+            help="The shortest T_f feasible on all N plants sampled from the scenario's "
+            "[uncertainty] set, with the certified violation probability epsilon and a "
+            "validation on M fresh plants (bisect or ga, closed loop).",
+        ),
+    ] = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19."""
+    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19.
+
+    With --robust the answer must hold on every one of the N plants sampled from the
+    scenario's [uncertainty] section (try --scenario uncertain); the JSON adds "robust":
+    epsilon = 1 - (1 - confidence)^(1/N) (P(violation probability > epsilon) <= 1 -
+    confidence), the binding sample, and the validation count, rate and Clopper-Pearson
+    interval on M fresh plants. A scenario without [uncertainty], --method exact or --loop
+    open is bad input (exit 2).
+    """
     from dualarm.plan.optimize import METHODS
     from dualarm.plan.optimize import optimize as run_opt
     from dualarm.report.export import write_json_atomic
@@ -51,26 +69,48 @@ def optimize(
         raise DualArmError(f"--loop must be closed or open, got {loop!r}")
     sc = load_scenario(scenario)
     if method == "ga":
-        res = _ga_with_progress(sc, trajectory, loop, seed)
+        res = _ga_with_progress(sc, trajectory, loop, seed, robust)
     else:
-        res = run_opt(sc, trajectory, method, loop, seed)
+        res = run_opt(sc, trajectory, method, loop, seed, robust=robust)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(json_path, res.to_dict())
     if plots:
         _result_figures(sc, res, plots)
     typer.echo(
-        f"{sc.name} {trajectory} {method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
-        f"[{res.evaluations} evaluations, {res.wall_time:.2f} s]"
+        f"{sc.name} {trajectory} {method} ({res.loop} loop{', robust' if robust else ''}): "
+        f"T_f = {res.duration:.7g} s  [{res.evaluations} evaluations, {res.wall_time:.2f} s]"
     )
     if res.binding:
         typer.echo(f"  binding: {res.binding.describe()}")
+    if res.robust is not None:
+        _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
     for n in res.notes:
         typer.echo(f"  note: {n}")
     typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))
 
 
-def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> Any:
+def _print_robust(r: Any, keys: tuple[str, ...]) -> None:
+    typer.echo(
+        f"  robust: feasible on all {r.samples} sampled plants; certified epsilon = "
+        f"{r.epsilon:.4g} at confidence {r.confidence:g} (P(violation probability > epsilon) "
+        f"<= {1 - r.confidence:.3g}); nominal T_f = "
+        + (f"{r.nominal_duration:.7g} s" if r.nominal_duration is not None else "infeasible")
+    )
+    typer.echo(f"  binding sample #{r.binding_index}: {format_plant(r.binding_sample, keys)}")
+    v = r.validation
+    if v is not None:
+        typer.echo(
+            f"  validation on {v['samples']} fresh plants: {v['violations']} violate, rate "
+            f"{v['rate']:.4g}, {100 * v['confidence']:g} % interval "
+            f"[{v['interval'][0]:.4g}, {v['interval'][1]:.4g}]"
+            + ("  ABOVE epsilon" if v["above_epsilon"] else "")
+        )
+
+
+def _ga_with_progress(
+    sc: Any, trajectory: str, loop: str | None, seed: int, robust: bool = False
+) -> Any:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from dualarm.plan.optimize import optimize as run_opt
@@ -93,7 +133,7 @@ def _ga_with_progress(sc: Any, trajectory: str, loop: str | None, seed: int) -> 
                 description=f"{sc.name} {trajectory} best {stats.best:.5g} s",
             )
 
-        return run_opt(sc, trajectory, "ga", loop, seed, callback=cb)
+        return run_opt(sc, trajectory, "ga", loop, seed, callback=cb, robust=robust)
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
@@ -108,4 +148,41 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
         path = out / f"{prefix}ga_convergence.png"
         convergence_figure(res.history, path, title=f"GA convergence: {sc.name} {res.trajectory}")
         files.append(str(path))
+    if res.robust is not None:
+        files += _robust_figures(sc, res, out, prefix)
     return files
+
+
+def _robust_figures(sc: Any, res: Any, out: Path, prefix: str) -> list[str]:
+    """The torque envelope over the training plants and their margin histograms."""
+    from dualarm.plan.constraints import CONSTRAINTS
+    from dualarm.plan.montecarlo import monte_carlo
+    from dualarm.plan.plants import TRAINING
+    from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
+    from dualarm.sim import ClosedLoop, simulate
+
+    r = res.robust
+    loop = ClosedLoop(sc)
+    nominal = simulate(sc, res.reference, closed_loop=loop)
+    mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
+    env = mc.envelope
+    n = min(len(env["t"]), len(nominal.t))
+    title = f"{sc.name} {res.trajectory}, robust $T_f$ = {res.duration:.5g} s"
+    return [
+        torque_envelope_figure(
+            env["t"][:n],
+            env["tau_lo"][:n],
+            env["tau_hi"][:n],
+            loop.model.limits[3],
+            out / f"{prefix}robust_torque_envelope.png",
+            nominal=nominal.tau[:n],
+            samples=r.samples,
+            title=f"{title}: controller torque over the {r.samples} training plants",
+        ),
+        margin_histograms_figure(
+            r.training_margins,
+            CONSTRAINTS,
+            out / f"{prefix}robust_margin_histograms.png",
+            title=f"{title}: smallest margins of the {r.samples} training plants",
+        ),
+    ]

@@ -1,17 +1,21 @@
 """``optimize``: the shortest feasible motion time T_f (eq. 18) under eq. 19, by GA, bisection or
-the exact open-loop formula. Units: s."""
+the exact open-loop formula; with ``robust``, the shortest T_f feasible on every plant sampled
+from the scenario's [uncertainty] set (:mod:`dualarm.plan.robust`). Units: s."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
+from dualarm.plan.plants import PlantSet, require_uncertainty
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult
+from dualarm.plan.robust import RobustProblem, Solve, robust_plan
 from dualarm.plan.search import bisect, exact
 from dualarm.scenario import Scenario, load_scenario
 from dualarm.sim import ClosedLoop
@@ -46,6 +50,8 @@ def optimize(
     tol: float = 1e-6,
     callback: Callable[[GenerationStats], None] | None = None,
     closed_loop: ClosedLoop | None = None,
+    robust: bool = False,
+    plants: PlantSet | None = None,
 ) -> PlanResult:
     """Shortest feasible duration of the scenario's task with a ``trajectory`` polynomial.
 
@@ -60,10 +66,16 @@ def optimize(
     callback : called after each GA generation
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
+    robust : the shortest duration feasible on all N plants sampled from the scenario's
+        [uncertainty] set, certified and validated (``PlanResult.robust``; ga and bisect,
+        closed loop only)
+    plants : the training plants (a :class:`~dualarm.plan.plants.PlantSet`) when the caller
+        already built them; default the scenario's N training samples
 
     Raises
     ------
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
+    ScenarioError : ``robust`` on a scenario without [uncertainty] (exit code 2)
     """
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
     if method not in METHODS:
@@ -75,6 +87,8 @@ def optimize(
             "the exact method is the open-loop optimum: use loop 'open', or "
             "'bisect' for the exact closed-loop answer"
         )
+    if robust:
+        _check_robust(sc, method, loop)
     lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
@@ -82,7 +96,19 @@ def optimize(
     t_start = time.perf_counter()
     notes: tuple[str, ...] = ()
     history: tuple[GenerationStats, ...] = ()
-    if method == "exact":
+    summary = None
+    if robust:
+        search, summary = robust_plan(
+            problem,
+            _inner_search(method, (lo, hi), tol, seed, callback),
+            (lo, hi),
+            tol=tol,
+            exact_minimum=method == "bisect",
+            plants=plants,
+        )
+        ev, history, notes = search.evaluation, search.history, search.notes
+        evaluations = problem.evaluations + summary.rollouts
+    elif method == "exact":
         res = exact(problem)
         if not (lo <= res.duration <= hi):
             raise InfeasibleError(
@@ -113,7 +139,38 @@ def optimize(
         version=__version__,
         history=history,
         notes=notes,
+        robust=summary,
     )
+
+
+def _check_robust(sc: Scenario, method: str, loop: str) -> None:
+    """Bad input (exit 2) unless a robust plan can be made: closed loop, ga or bisect, and an
+    [uncertainty] section."""
+    if method == "exact" or loop != "closed":
+        raise DualArmError(
+            "robust planning runs the closed loop on sampled plants: the exact method and the "
+            "open loop use the controller's model only; use --method bisect or ga"
+        )
+    require_uncertainty(sc)
+
+
+def _inner_search(
+    method: str,
+    bounds: tuple[float, float],
+    tol: float,
+    seed: int,
+    callback: Callable[[GenerationStats], None] | None,
+) -> Solve:
+    """The search a robust plan runs on its active plants: bisection on the bracket it is
+    given, or the GA on the whole interval ``bounds`` (MATLAB ga semantics)."""
+
+    def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
+        if method == "bisect":
+            res = bisect(rp, (lo, hi), tol, check_monotone=False)  # type: ignore[arg-type]
+            return res.evaluation, res.evaluations, (), res.notes
+        return _run_ga(rp, bounds[0], bounds[1], seed, callback)  # type: ignore[arg-type]
+
+    return solve  # type: ignore[return-value]
 
 
 def _run_ga(

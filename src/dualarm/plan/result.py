@@ -10,13 +10,67 @@ from dualarm.trajectory.polynomial import Trajectory
 
 
 @dataclass(frozen=True, eq=False)
+class RobustSummary:
+    """What a robust plan adds (DESIGN.md §11's ``robust`` object): N, the certified ε at the
+    confidence and its formula, the binding sample (its plant values, index and binding
+    constraint), the nominal optimum, the monotonicity check, and the fresh validation.
+
+    ``training_margins`` (N, 3): each training plant's smallest margin per constraint kind at
+    the answer (not in the JSON, which gives its quantiles).
+    """
+
+    samples: int
+    confidence: float
+    epsilon: float
+    epsilon_formula: str
+    seed: int
+    binding_index: int
+    binding_sample: dict[str, Any]
+    binding: Binding | None
+    nominal_duration: float | None
+    monotone: bool
+    checked_durations: tuple[float, ...]
+    active_plants: tuple[int, ...]
+    rounds: int
+    candidates: int
+    rollouts: int
+    search_wall_time: float
+    validation: dict[str, Any] | None
+    training_quantiles: dict[str, dict[str, float]]
+    training_margins: Any = field(default=None, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "samples": self.samples,
+            "confidence": self.confidence,
+            "epsilon": self.epsilon,
+            "epsilon_formula": self.epsilon_formula,
+            "seed": self.seed,
+            "binding_sample": self.binding_sample,
+            "binding_index": self.binding_index,
+            "binding": self.binding.to_dict() if self.binding else None,
+            "nominal_duration": self.nominal_duration,
+            "monotone": self.monotone,
+            "checked_durations": list(self.checked_durations),
+            "active_plants": list(self.active_plants),
+            "rounds": self.rounds,
+            "candidates": self.candidates,
+            "rollouts": self.rollouts,
+            "search_wall_time": self.search_wall_time,
+            "training_margins": self.training_quantiles,
+            "validation": self.validation,
+        }
+
+
+@dataclass(frozen=True, eq=False)
 class PlanResult:
     """Shortest feasible duration of one scenario, polynomial kind, method and loop.
 
     ``coefficients`` are the reference's coefficients in powers of (t - t0) per coordinate;
     ``margins`` the smallest slack of each constraint kind at the answer; ``history`` the GA's
     per-generation statistics (empty for the deterministic methods); ``notes`` what the
-    search noticed (monotonicity, bounds).
+    search noticed (monotonicity, bounds); ``robust`` what a robust plan adds (None for a
+    nominal plan).
     """
 
     scenario: str
@@ -34,6 +88,7 @@ class PlanResult:
     version: str
     history: tuple[Any, ...] = field(default=(), repr=False)
     notes: tuple[str, ...] = ()
+    robust: RobustSummary | None = None
 
     @property
     def coefficients(self) -> dict[str, list[float]]:
@@ -41,7 +96,8 @@ class PlanResult:
         return {"x": c[0].tolist(), "y": c[1].tolist(), "theta": c[2].tolist()}
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document of DESIGN.md §6 (plus ``notes`` and the GA ``history``)."""
+        """The JSON document of DESIGN.md §6 (plus ``notes``, the GA ``history`` and, for a
+        robust plan, ``robust`` as DESIGN.md §11)."""
         d: dict[str, Any] = {
             "scenario": self.scenario,
             "trajectory": self.trajectory,
@@ -69,6 +125,8 @@ class PlanResult:
                 }
                 for h in self.history
             ]
+        if self.robust is not None:
+            d["robust"] = self.robust.to_dict()
         return d
 
     def polynomial_text(self) -> str:

@@ -31,12 +31,19 @@ class SearchResult:
 
 
 def bisect(
-    problem: DurationProblem, bounds: tuple[float, float], tol: float = 1e-6
+    problem: DurationProblem,
+    bounds: tuple[float, float],
+    tol: float = 1e-6,
+    *,
+    check_monotone: bool = True,
 ) -> SearchResult:
     """Shortest feasible T_f in ``bounds`` to within ``tol`` seconds.
 
     Each round evaluates POINTS_PER_ROUND interior points of the bracket [infeasible, feasible]
-    as one batch. Raises InfeasibleError when the upper bound is infeasible.
+    as one batch. Raises InfeasibleError when the upper bound is infeasible. ``check_monotone``
+    False skips the check above and below the answer (a caller that checks it itself).
+    ``problem`` is anything with DurationProblem's ``evaluate``, ``evaluations``, ``kind`` and
+    ``loop`` (the robust problem over sampled plants is one).
     """
     lo, hi = float(bounds[0]), float(bounds[1])
     start = problem.evaluations
@@ -68,7 +75,9 @@ def bisect(
                 lo = float(pts[first - 1])
             if any(not f for f in feas[first:]):
                 notes.append(f"feasibility is not monotone inside [{pts[0]:.6g}, {pts[-1]:.6g}] s")
-    monotone = _check_monotone(problem, best.duration, float(bounds[1]), tol, notes)
+    monotone = True
+    if check_monotone:
+        monotone = _check_monotone(problem, best.duration, float(bounds[1]), tol, notes)
     return SearchResult(best.duration, best, problem.evaluations - start, monotone, tuple(notes))
 
 

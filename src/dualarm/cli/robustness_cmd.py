@@ -1,0 +1,138 @@
+"""``dualarm robustness``: Monte Carlo of one motion over the scenario's uncertainty set."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from dualarm.cli.common import (
+    DebugOpt,
+    KindOpt,
+    ScenarioOpt,
+    app,
+    check_kind,
+    format_plant,
+    guarded,
+)
+
+
+@app.command()
+@guarded
+def robustness(
+    duration: Annotated[float, typer.Option("--duration", "-T", help="Motion time T_f [s].")],
+    trajectory: KindOpt = "quintic",
+    scenario: ScenarioOpt = "paper",
+    samples: Annotated[
+        int | None,
+        typer.Option(
+            "--samples", "-n", help="Plants to sample (default: [uncertainty] validation)."
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option("--seed", help="Seed of the samples (default: [uncertainty] seed)."),
+    ] = None,
+    json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
+    plots: Annotated[
+        Path | None,
+        typer.Option("--plots", help="Write the torque envelope and margin histograms into DIR."),
+    ] = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Run one motion on plants sampled from the scenario's [uncertainty] set (the validation
+    stream: the plants `optimize --robust` validates on, independent of its training plants).
+
+    Prints the violation rate with its Clopper-Pearson interval at the set's confidence, the
+    quantiles of each margin and the worst samples with their plant values. Exit 0 when every
+    sample stays inside the limits, 1 when some sample breaks one, 2 on bad input (a scenario
+    without [uncertainty] included).
+    """
+    import dataclasses
+
+    from dualarm.errors import DualArmError
+    from dualarm.plan.montecarlo import monte_carlo
+    from dualarm.plan.plants import require_uncertainty
+    from dualarm.report.export import write_json_atomic
+    from dualarm.scenario import load_scenario
+    from dualarm.trajectory import task_trajectory
+
+    check_kind(trajectory)
+    sc = load_scenario(scenario)
+    spec = require_uncertainty(sc, "dualarm robustness")
+    if samples is not None and samples < 1:
+        raise DualArmError(f"--samples must be >= 1, got {samples}")
+    if seed is not None:
+        if seed < 0:
+            raise DualArmError(f"--seed must be >= 0, got {seed}")
+        sc = sc.replace(uncertainty=dataclasses.replace(spec, seed=seed))
+    tr = task_trajectory(sc, trajectory, duration)
+    mc = monte_carlo(sc, tr, samples, kind=trajectory, envelope=plots is not None)
+    # files first: a closed stdout (a pager, `| head`) must not lose them
+    if json_path:
+        write_json_atomic(json_path, mc.to_dict())
+    figures = _figures(sc, tr, mc, plots) if plots else []
+    _print(mc)
+    if figures:
+        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+    if mc.violations:
+        raise typer.Exit(1)
+
+
+def _print(mc: Any) -> None:
+    lo, hi = mc.interval
+    typer.echo(
+        f"{mc.scenario} {mc.trajectory} T_f = {mc.duration:g} s on {mc.samples} sampled plants "
+        f"(seed {mc.seed}): {mc.violations} violate a limit, rate {mc.rate:.4g}, "
+        f"{100 * mc.confidence:g} % interval [{lo:.4g}, {hi:.4g}]"
+    )
+    q = mc.quantiles()
+    cols = ["0", "0.01", "0.05", "0.5", "1"]
+    typer.echo("  margin quantiles  " + "".join(f"{c:>11s}" for c in ["min", *cols[1:-1], "max"]))
+    for kind, row in q.items():
+        typer.echo(f"  {kind:16s}  " + "".join(f"{row[c]:11.5f}" for c in cols))
+    typer.echo("  worst samples:")
+    for w in mc.worst_samples():
+        b = w["binding"]
+        what = (
+            f"{b['kind']} of arm {b['arm']} joint {b['joint']} at t = {b['time']:.4g} s"
+            if b
+            else w["reason"]
+        )
+        plant = format_plant(w["plant"])
+        typer.echo(f"    #{w['index']:<5d} margin {w['margin']: .5f}  {what}  [{plant}]")
+
+
+def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
+    from dualarm.plan.constraints import CONSTRAINTS
+    from dualarm.report.export import ensure_dir
+    from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
+    from dualarm.sim import ClosedLoop, simulate
+
+    ensure_dir(out)
+    loop = ClosedLoop(sc)
+    ro = simulate(sc, tr, closed_loop=loop)
+    env = mc.envelope
+    tag = f"{sc.name}_{mc.trajectory}"
+    title = f"{sc.name} {mc.trajectory}, $T_f$ = {mc.duration:.4g} s"
+    n = min(len(ro.t), len(env["t"]))
+    files = [
+        torque_envelope_figure(
+            env["t"][:n],
+            env["tau_lo"][:n],
+            env["tau_hi"][:n],
+            loop.model.limits[3],
+            out / f"{tag}_torque_envelope.png",
+            nominal=ro.tau[:n],
+            samples=mc.samples,
+            title=f"{title}: controller torque over {mc.samples} sampled plants",
+        ),
+        margin_histograms_figure(
+            mc.by_kind,
+            CONSTRAINTS,
+            out / f"{tag}_margin_histograms.png",
+            title=f"{title}: smallest margin of each of {mc.samples} sampled plants",
+        ),
+    ]
+    return files
