@@ -27,6 +27,9 @@ _LAZY = {
     "optimize": "dualarm.plan.optimize",
     "PlanResult": "dualarm.plan.result",
     "time_optimal_bound": "dualarm.plan.bound",
+    "PlantSet": "dualarm.plan.plants",
+    "plant_variants": "dualarm.plan.plants",
+    "monte_carlo": "dualarm.plan.montecarlo",
 }
 
 __all__ = [
@@ -35,6 +38,7 @@ __all__ = [
     "InfeasibleError",
     "OutputError",
     "PlanResult",
+    "PlantSet",
     "Rollout",
     "Scenario",
     "ScenarioError",
@@ -43,7 +47,9 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "load_scenario",
+    "monte_carlo",
     "optimize",
+    "plant_variants",
     "polynomial_trajectory",
     "simulate",
     "simulate_batch",
