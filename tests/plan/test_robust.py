@@ -306,3 +306,18 @@ def test_cli_robust_optimize_and_robustness(tmp_path):
     assert r.exit_code == (1 if m["violations"] else 0), r.output
     assert set(m["margins"]) == {"joint_angle", "joint_velocity", "torque"}
     assert len(m["worst_samples"]) == 5 and "worst samples" in r.stdout
+
+
+def test_reproduce_rows_and_figures_of_a_robust_case(robust10, tmp_path):
+    from dualarm.study import RobustCase, robust_figures, robust_rows
+
+    sc, res = robust10
+    (row,) = robust_rows([RobustCase(sc, "quintic", res)])
+    assert row["N"] == "10" and row["robust T_f [s]"] == f"{res.duration:.5f}"
+    assert row["validation k / M"] == f"{res.robust.validation['violations']} / 20"
+    files = robust_figures(sc, res, tmp_path, "u_")
+    assert [p.rsplit("/", 1)[-1] for p in files] == [
+        "u_robust_torque_envelope.png",
+        "u_robust_margin_histograms.png",
+    ]
+    assert all((tmp_path / p.rsplit("/", 1)[-1]).stat().st_size > 10_000 for p in files)

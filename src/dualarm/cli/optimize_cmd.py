@@ -149,40 +149,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
         convergence_figure(res.history, path, title=f"GA convergence: {sc.name} {res.trajectory}")
         files.append(str(path))
     if res.robust is not None:
-        files += _robust_figures(sc, res, out, prefix)
+        from dualarm.study.robust import robust_figures
+
+        files += robust_figures(sc, res, out, prefix)
     return files
-
-
-def _robust_figures(sc: Any, res: Any, out: Path, prefix: str) -> list[str]:
-    """The torque envelope over the training plants and their margin histograms."""
-    from dualarm.plan.constraints import CONSTRAINTS
-    from dualarm.plan.montecarlo import monte_carlo
-    from dualarm.plan.plants import TRAINING
-    from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
-    from dualarm.sim import ClosedLoop, simulate
-
-    r = res.robust
-    loop = ClosedLoop(sc)
-    nominal = simulate(sc, res.reference, closed_loop=loop)
-    mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
-    env = mc.envelope
-    n = min(len(env["t"]), len(nominal.t))
-    title = f"{sc.name} {res.trajectory}, robust $T_f$ = {res.duration:.5g} s"
-    return [
-        torque_envelope_figure(
-            env["t"][:n],
-            env["tau_lo"][:n],
-            env["tau_hi"][:n],
-            loop.model.limits[3],
-            out / f"{prefix}robust_torque_envelope.png",
-            nominal=nominal.tau[:n],
-            samples=r.samples,
-            title=f"{title}: controller torque over the {r.samples} training plants",
-        ),
-        margin_histograms_figure(
-            r.training_margins,
-            CONSTRAINTS,
-            out / f"{prefix}robust_margin_histograms.png",
-            title=f"{title}: smallest margins of the {r.samples} training plants",
-        ),
-    ]

@@ -12,6 +12,7 @@ from rich.table import Table
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
 from dualarm.study.paper import PAPER_TF, StudyCase
+from dualarm.study.robust import RobustCase, robust_figures, robust_rows
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
@@ -45,8 +46,16 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
 
 
 def study_table(cases: list[StudyCase]) -> Table:
-    rows = study_rows(cases)
-    table = Table(title="Minimum motion time T_f (eq. 18) under eq. 19", show_lines=False)
+    return _table(study_rows(cases), "Minimum motion time T_f (eq. 18) under eq. 19")
+
+
+def robust_table(cases: list[RobustCase]) -> Table:
+    """The robust rows (``reproduce``'s second table)."""
+    return _table(robust_rows(cases), "Robust minimum time: feasible on all N sampled plants")
+
+
+def _table(rows: list[dict[str, str]], title: str) -> Table:
+    table = Table(title=title, show_lines=False)
     for col in rows[0]:
         table.add_column(col, justify="left" if col in ("scenario", "trajectory") else "right")
     for r in rows:
@@ -55,16 +64,26 @@ def study_table(cases: list[StudyCase]) -> Table:
 
 
 def markdown_table(cases: list[StudyCase]) -> str:
-    rows = study_rows(cases)
+    return _markdown(study_rows(cases))
+
+
+def _markdown(rows: list[dict[str, str]]) -> str:
     cols = list(rows[0])
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
     lines += ["| " + " | ".join(r[c] for c in cols) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 
-def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any]) -> list[Path]:
-    """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir."""
+def write_study(
+    cases: list[StudyCase],
+    out_dir: str | Path,
+    meta: dict[str, Any],
+    robust: list[RobustCase] | None = None,
+) -> list[Path]:
+    """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir;
+    the robust cases add a second table, a ``robust`` list in summary.json and their figures."""
     out = ensure_dir(out_dir)
+    robust = robust or []
     written: list[Path] = []
     poly = []
     for c in cases:
@@ -91,9 +110,16 @@ def write_study(cases: list[StudyCase], out_dir: str | Path, meta: dict[str, Any
             title=f"{c.scenario.name} {c.kind}: the open-loop optimum executed by the controller",
         )
         written.append(p)
+    for r in robust:
+        tag = f"{r.scenario.name}_{r.kind}_"
+        written += [Path(f) for f in robust_figures(r.scenario, r.result, out, tag)]
+    md = markdown_table(cases)
+    if robust:
+        md += "\n" + _markdown(robust_rows(robust))
     written.append(write_text_atomic(out / "polynomials.txt", "\n".join(poly)))
-    written.append(write_text_atomic(out / "summary.md", markdown_table(cases)))
-    written.append(
-        write_json_atomic(out / "summary.json", {**meta, "cases": [c.summary() for c in cases]})
-    )
+    written.append(write_text_atomic(out / "summary.md", md))
+    doc = {**meta, "cases": [c.summary() for c in cases]}
+    if robust:
+        doc["robust"] = [r.summary() for r in robust]
+    written.append(write_json_atomic(out / "summary.json", doc))
     return written

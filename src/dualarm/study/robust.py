@@ -1,0 +1,110 @@
+"""The robust row of ``dualarm reproduce`` and the figures of a robust plan.
+
+:func:`run_robust_case` makes the robust plan of one scenario with an ``[uncertainty]`` section
+(bisection, closed loop; N training plants, validated on M fresh ones); :func:`robust_rows`
+renders it as a table row; :func:`robust_figures` draws the torque envelope over the training
+plants (one recorded rollout per plant) and their margin histograms. Units: s, N m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from dualarm.plan.constraints import CONSTRAINTS
+from dualarm.plan.montecarlo import monte_carlo
+from dualarm.plan.optimize import optimize
+from dualarm.plan.plants import TRAINING
+from dualarm.plan.result import PlanResult
+from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
+from dualarm.scenario import Scenario
+from dualarm.sim import ClosedLoop, simulate
+
+ROBUST_KINDS = ("quintic",)
+"""The kinds of reproduce's robust row (the cubic's robust plan costs about twice as much)."""
+
+
+@dataclass(frozen=True, eq=False)
+class RobustCase:
+    """One scenario and kind planned robustly."""
+
+    scenario: Scenario
+    kind: str
+    result: PlanResult
+
+    def summary(self) -> dict[str, Any]:
+        return {"scenario": self.scenario.name, "trajectory": self.kind, **self.result.to_dict()}
+
+
+def run_robust_case(
+    sc: Scenario, kind: str, *, closed_loop: ClosedLoop | None = None
+) -> RobustCase:
+    """The robust bisection of ``sc`` (which must have an [uncertainty] section) and ``kind``."""
+    res = optimize(sc, kind, "bisect", "closed", robust=True, closed_loop=closed_loop)
+    return RobustCase(sc, kind, res)
+
+
+def robust_rows(cases: list[RobustCase]) -> list[dict[str, str]]:
+    """The robust table as plain strings, one dict per case."""
+    rows = []
+    for c in cases:
+        r = c.result.robust
+        assert r is not None
+        v = r.validation
+        nominal = r.nominal_duration
+        rows.append(
+            {
+                "scenario": c.scenario.name,
+                "trajectory": c.kind,
+                "N": str(r.samples),
+                "nominal T_f [s]": f"{nominal:.5f}" if nominal is not None else "-",
+                "robust T_f [s]": f"{c.result.duration:.5f}",
+                "robust vs nominal": f"{100 * (c.result.duration / nominal - 1):+.2f} %"
+                if nominal
+                else "-",
+                "certified ε": f"{r.epsilon:.4f} (conf. {r.confidence:g})",
+                "validation k / M": f"{v['violations']} / {v['samples']}" if v else "-",
+                "rate [interval]": (
+                    f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]"
+                    if v
+                    else "-"
+                ),
+                "monotone": "yes" if r.monotone else "NO (see notes)",
+                "search wall [s]": f"{r.search_wall_time:.1f}",
+            }
+        )
+    return rows
+
+
+def robust_figures(sc: Scenario, res: PlanResult, out: Path, prefix: str = "") -> list[str]:
+    """The torque envelope over the training plants against the limits, and the histograms of
+    their smallest margins at the robust answer; returns the paths written."""
+    r = res.robust
+    if r is None:
+        return []
+    loop = ClosedLoop(sc)
+    nominal = simulate(sc, res.reference, closed_loop=loop)
+    mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
+    env = mc.envelope
+    assert env is not None
+    n = min(len(env["t"]), len(nominal.t))
+    title = f"{sc.name} {res.trajectory}, robust $T_f$ = {res.duration:.5g} s"
+    return [
+        torque_envelope_figure(
+            env["t"][:n],
+            env["tau_lo"][:n],
+            env["tau_hi"][:n],
+            loop.model.limits[3],
+            out / f"{prefix}robust_torque_envelope.png",
+            nominal=nominal.tau[:n],
+            samples=r.samples,
+            title=f"{title}: controller torque over the {r.samples} training plants",
+        ),
+        margin_histograms_figure(
+            r.training_margins,
+            CONSTRAINTS,
+            out / f"{prefix}robust_margin_histograms.png",
+            title=f"{title}: smallest margins of the {r.samples} training plants",
+        ),
+    ]
