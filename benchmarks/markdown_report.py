@@ -242,6 +242,40 @@ def _bound(bo: dict[str, Any]) -> list[str]:
     return lines + _table(header, [_bound_row(r) for r in bo["rows"]])
 
 
+def _robust(rb: dict[str, Any]) -> list[str]:
+    """Section 4b: the robust bisection on uncertain and its validation."""
+    if "search_wall_s" not in rb:
+        return []
+    v = rb["validation"]
+    header = [
+        "kind",
+        "N",
+        "search wall [s]",
+        "rollouts",
+        "ms / rollout",
+        "nominal T_f [s]",
+        "robust T_f [s]",
+        "ε",
+        "validation k / M",
+        "rate [interval]",
+        "validation wall [s]",
+    ]
+    row = [
+        rb["kind"],
+        rb["samples"],
+        _f(rb["search_wall_s"], ".2f"),
+        rb["evaluations"],
+        _f(rb["ms_per_rollout"], ".2f"),
+        _f(rb["nominal_duration_s"], ".6f"),
+        _f(rb["duration_s"], ".6f"),
+        _f(rb["epsilon"], ".4f"),
+        f"{v['violations']} / {v['samples']}",
+        f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
+        _f(rb["validation_wall_s"], ".2f"),
+    ]
+    return ["## 4b. Robust minimum time (uncertain)", "", *_table(header, [row])]
+
+
 def _memory(report: dict[str, Any]) -> list[str]:
     """Section 5: peak RSS and load average after each phase, and for the whole run."""
     me = report["memory"]
@@ -280,6 +314,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_batch(report["batch"]),
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
+        *_robust(report.get("robust", {})),
         *_memory(report),
         *_targets(report),
     ]

@@ -37,6 +37,7 @@ from markdown_report import markdown
 from phase_batch import phase_batch
 from phase_bound import phase_bound
 from phase_optimize import phase_optimize
+from phase_robust import phase_robust
 from phase_rollout import phase_rollout
 from targets import targets
 from timing import load_average_1min
@@ -47,6 +48,7 @@ PHASES: list[tuple[str, Callable[[Config], dict[str, Any]]]] = [
     ("batch", phase_batch),
     ("optimize", phase_optimize),
     ("bound", phase_bound),
+    ("robust", phase_robust),
 ]
 
 

@@ -12,6 +12,7 @@ TARGET_PARALLEL_FRACTION = 0.75  # batch of 30 "uses both cores": speed-up >= 0.
 TARGET_GA_S = 2.0
 TARGET_BISECT_S = 0.3
 TARGET_EXACT_S = 0.05
+TARGET_ROBUST_S = 15.0  # N = 300 robust bisection of the quintic on uncertain
 
 PLANNER_TARGETS = (("ga", TARGET_GA_S), ("bisect", TARGET_BISECT_S), ("exact", TARGET_EXACT_S))
 PLANNER_LABELS = {"ga": "GA (30x20, closed loop)", "bisect": "bisection (closed loop)"}
@@ -101,10 +102,33 @@ def _planner_targets(op: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     return out
 
 
+def _robust_targets(rb: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """The robust bisection's wall time, and its validation against the certified ε."""
+    if "search_wall_s" not in rb:
+        return []
+    v = rb["validation"]
+    lo, hi = v["interval"]
+    return [
+        _target(
+            f"robust bisection, quintic on uncertain, N = {rb['samples']} plants",
+            f"<= {TARGET_ROBUST_S:g} s (N = 300)",
+            f"{rb['search_wall_s']:.1f} s ({rb['evaluations']} rollouts)",
+            rb["search_wall_s"] <= TARGET_ROBUST_S if not cfg.quick else None,
+        ),
+        _target(
+            f"validation on {v['samples']} fresh plants consistent with ε = {rb['epsilon']:.4f}",
+            "Clopper-Pearson lower end <= ε",
+            f"{v['violations']} violations, rate {v['rate']:.4f} [{lo:.4f}, {hi:.4f}]",
+            v["consistent_with_epsilon"] if not cfg.quick else None,
+        ),
+    ]
+
+
 def targets(report: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     """The team's targets against this run (only meaningful for the full run)."""
     return [
         *_rollout_targets(report.get("rollout", {}), cfg),
         *_batch_targets(report.get("batch", {})),
         *_planner_targets(report.get("optimize", {}), cfg),
+        *_robust_targets(report.get("robust", {}), cfg),
     ]

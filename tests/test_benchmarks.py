@@ -65,7 +65,17 @@ def test_quick_run_exits_cleanly(quick_report):
 def test_writes_json_with_every_section(quick_report):
     out, _ = quick_report
     data = json.loads((out / "latest.json").read_text(encoding="utf-8"))
-    for key in ("machine", "config", "rollout", "batch", "optimize", "bound", "memory", "targets"):
+    for key in (
+        "machine",
+        "config",
+        "rollout",
+        "batch",
+        "optimize",
+        "bound",
+        "robust",
+        "memory",
+        "targets",
+    ):
         assert key in data, key
     assert data["config"]["quick"] is True
     assert data["errors"] == {}
@@ -102,7 +112,10 @@ def test_writes_json_with_every_section(quick_report):
             assert r["ga"] == "6x2"
     assert isinstance(data["bound"]["available"], bool)
     assert data["memory"]["peak_rss_mib"] > 0
-    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound"}
+    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound", "robust"}
+    rb = data["robust"]
+    assert rb["samples"] == 5 and rb["validation"]["samples"] == 10
+    assert rb["duration_s"] > 0 and rb["nominal_duration_s"] > 0
 
 
 def test_writes_markdown_tables(quick_report):

@@ -213,6 +213,8 @@ def test_robust_is_no_faster_than_nominal_and_equals_the_largest_plant_minimum(r
     sc, res = robust10
     nominal = optimize(sc, "quintic", "bisect")
     assert res.robust.nominal_duration == nominal.duration
+    # not a theorem (the nominal plant is not one of the samples), but any set that samples
+    # heavier objects than the model's, as this one does, needs more time
     assert res.duration >= nominal.duration
     _, variants = plant_variants(sc)
     own = [bisect(DurationProblem(v, "quintic"), (0.5, 10.0), 1e-5).duration for v in variants]

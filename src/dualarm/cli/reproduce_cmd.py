@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -47,21 +47,13 @@ def reproduce(
     from dualarm.report.export import ensure_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import ClosedLoop, warm_up
-    from dualarm.study import (
-        ROBUST_KINDS,
-        bound_summary,
-        robust_table,
-        run_case,
-        run_robust_case,
-        study_table,
-        write_study,
-    )
+    from dualarm.study import bound_summary, robust_table, run_case, study_table, write_study
     from dualarm.version import __version__
 
     names = scenario or ["paper", "realistic"]
     loaded = [load_scenario(s) for s in names]  # every scenario checked before any work
-    uncertain: list = []
-    if robust:
+    uncertain = []
+    if robust:  # the robust row: 'uncertain', or the given scenarios with [uncertainty]
         pool = loaded if scenario else [load_scenario("uncertain")]
         uncertain = [sc for sc in pool if sc.uncertainty is not None]
     ensure_dir(out)
@@ -77,12 +69,7 @@ def reproduce(
         for kind in ("cubic", "quintic"):
             with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
                 cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
-    robust_cases = []
-    for sc in uncertain:
-        for kind in ROBUST_KINDS:
-            n = sc.uncertainty.samples
-            with console.status(f"{sc.name} {kind}: robust bisection on {n} plants ..."):
-                robust_cases.append(run_robust_case(sc, kind))
+    robust_cases = _robust_cases(uncertain, console)
     meta = {
         "compile_wall_time": compile_s,
         "seed": seed,
@@ -99,3 +86,16 @@ def reproduce(
         "figures) in "
         f"{meta['wall_time']:.1f} s"
     )
+
+
+def _robust_cases(scenarios: list[Any], console: Any) -> list[Any]:
+    """The robust row of each scenario (which has an [uncertainty] section) and robust kind."""
+    from dualarm.study import ROBUST_KINDS, run_robust_case
+
+    cases = []
+    for sc in scenarios:
+        for kind in ROBUST_KINDS:
+            n = sc.uncertainty.samples
+            with console.status(f"{sc.name} {kind}: robust bisection on {n} plants ..."):
+                cases.append(run_robust_case(sc, kind))
+    return cases

@@ -66,11 +66,9 @@ def optimize(
     callback : called after each GA generation
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
-    robust : the shortest duration feasible on all N plants sampled from the scenario's
-        [uncertainty] set, certified and validated (``PlanResult.robust``; ga and bisect,
-        closed loop only)
-    plants : the training plants (a :class:`~dualarm.plan.plants.PlantSet`) when the caller
-        already built them; default the scenario's N training samples
+    robust : feasible on all N plants sampled from the scenario's [uncertainty] set, certified
+        and validated (``PlanResult.robust``; ga and bisect, closed loop only)
+    plants : the training plants (:class:`~dualarm.plan.plants.PlantSet`); default the N drawn
 
     Raises
     ------
@@ -78,49 +76,28 @@ def optimize(
     ScenarioError : ``robust`` on a scenario without [uncertainty] (exit code 2)
     """
     sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
-    if method not in METHODS:
-        raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    if loop is None:
-        loop = "open" if method == "exact" else "closed"
-    if method == "exact" and loop != "open":
-        raise DualArmError(
-            "the exact method is the open-loop optimum: use loop 'open', or "
-            "'bisect' for the exact closed-loop answer"
-        )
-    if robust:
-        _check_robust(sc, method, loop)
-    lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
+    loop, lo, hi = _checked(sc, method, loop, bounds, robust)
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
     t_start = time.perf_counter()
-    notes: tuple[str, ...] = ()
-    history: tuple[GenerationStats, ...] = ()
     summary = None
+    history: tuple[GenerationStats, ...] = ()
     if robust:
+        solve = _inner_search(method, (lo, hi), tol, seed, callback)
         search, summary = robust_plan(
-            problem,
-            _inner_search(method, (lo, hi), tol, seed, callback),
-            (lo, hi),
-            tol=tol,
-            exact_minimum=method == "bisect",
-            plants=plants,
+            problem, solve, (lo, hi), tol=tol, exact_minimum=method == "bisect", plants=plants
         )
         ev, history, notes = search.evaluation, search.history, search.notes
-        evaluations = problem.evaluations + summary.rollouts
-    elif method == "exact":
-        res = exact(problem)
+        evaluations = problem.evaluations + summary.rollouts  # rollouts, nominal and sampled
+    elif method == "ga":
+        ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
+    else:
+        res = exact(problem) if method == "exact" else bisect(problem, (lo, hi), tol)
         if not (lo <= res.duration <= hi):
             raise InfeasibleError(
                 f"the exact open-loop optimum {res.duration:.6g} s lies outside "
                 f"the bounds [{lo:g}, {hi:g}] s"
             )
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
-    elif method == "bisect":
-        res = bisect(problem, (lo, hi), tol)
-        ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
-    else:
-        ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
     wall = time.perf_counter() - t_start
     m = ev.margins
     return PlanResult(
@@ -141,6 +118,31 @@ def optimize(
         notes=notes,
         robust=summary,
     )
+
+
+def _checked(
+    sc: Scenario,
+    method: str,
+    loop: str | None,
+    bounds: tuple[float, float] | None,
+    robust: bool,
+) -> tuple[str, float, float]:
+    """The loop (its default for the method) and the bounds, after checking the arguments."""
+    if method not in METHODS:
+        raise DualArmError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if loop is None:
+        loop = "open" if method == "exact" else "closed"
+    if method == "exact" and loop != "open":
+        raise DualArmError(
+            "the exact method is the open-loop optimum: use loop 'open', or "
+            "'bisect' for the exact closed-loop answer"
+        )
+    if robust:
+        _check_robust(sc, method, loop)
+    lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
+    return loop, float(lo), float(hi)
 
 
 def _check_robust(sc: Scenario, method: str, loop: str) -> None:
