@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test lint bench bench-quick clean
+.PHONY: demo test lint bench bench-quick bench-robust clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,9 @@ bench: $(VENV)/.installed
 
 bench-quick: $(VENV)/.installed
 	$(BIN)/python benchmarks/run.py --quick --out $(OUT)/bench
+
+bench-robust: $(VENV)/.installed
+	$(BIN)/python benchmarks/robust_curve.py --out benchmarks/results
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache

@@ -1,9 +1,12 @@
 """Minimum-time planning with the controller in the loop (eq. 18-19)."""
 
 from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
+from dualarm.plan.montecarlo import MonteCarloResult, clopper_pearson, monte_carlo
 from dualarm.plan.optimize import METHODS, optimize
+from dualarm.plan.plants import PlantMargins, PlantSet, plant_variants
 from dualarm.plan.problem import DurationProblem, Evaluation
-from dualarm.plan.result import PlanResult
+from dualarm.plan.result import PlanResult, RobustSummary
+from dualarm.plan.robust import RobustProblem, certified_epsilon, robust_plan, robust_search
 from dualarm.plan.search import bisect, exact
 
 __all__ = [
@@ -13,9 +16,20 @@ __all__ = [
     "DurationProblem",
     "Evaluation",
     "Margins",
+    "MonteCarloResult",
     "PlanResult",
+    "PlantMargins",
+    "PlantSet",
+    "RobustProblem",
+    "RobustSummary",
     "bisect",
+    "certified_epsilon",
+    "clopper_pearson",
     "exact",
+    "monte_carlo",
     "optimize",
+    "plant_variants",
+    "robust_plan",
+    "robust_search",
     "rollout_margins",
 ]
