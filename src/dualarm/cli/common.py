@@ -31,7 +31,9 @@ app.add_typer(scenario_app, name="scenario")
 ScenarioOpt = Annotated[
     str,
     typer.Option(
-        "--scenario", "-s", help="Built-in scenario name (paper, realistic) or a TOML path."
+        "--scenario",
+        "-s",
+        help="Built-in scenario name (paper, realistic, uncertain) or a TOML path.",
     ),
 ]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")]

@@ -36,26 +36,32 @@ def optimize(
     seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
-    plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    plots: Annotated[
+        Path | None,
+        typer.Option(
+            "--plots",
+            help="Write figures into DIR (with --robust also the torque envelope over the "
+            "training plants and their margin histograms).",
+        ),
+    ] = None,
     robust: Annotated[
         bool,
         typer.Option(
             "--robust",
             help="The shortest T_f feasible on all N plants sampled from the scenario's "
-            "[uncertainty] set, with the certified violation probability epsilon and a "
+            "uncertainty set, with the certified violation probability epsilon and a "
             "validation on M fresh plants (bisect or ga, closed loop).",
         ),
     ] = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19.
-
-    With --robust the answer must hold on every one of the N plants sampled from the
-    scenario's [uncertainty] section (try --scenario uncertain); the JSON adds "robust":
-    epsilon = 1 - (1 - confidence)^(1/N) (P(violation probability > epsilon) <= 1 -
-    confidence), the binding sample, and the validation count, rate and Clopper-Pearson
-    interval on M fresh plants. A scenario without [uncertainty], --method exact or --loop
-    open is bad input (exit 2).
+    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19. With
+    --robust the answer must hold on every one of the N plants sampled from the scenario's
+    uncertainty section (try --scenario uncertain); the JSON adds "robust": epsilon = 1 - (1 -
+    confidence)^(1/N), so that P(violation probability > epsilon) <= 1 - confidence, the
+    binding sample, and the violation count, rate and Clopper-Pearson interval on M fresh
+    plants. A scenario without an uncertainty section, --method exact or --loop open is bad
+    input (exit 2) with --robust.
     """
     from dualarm.plan.optimize import METHODS
     from dualarm.plan.optimize import optimize as run_opt

@@ -29,7 +29,7 @@ def reproduce(
             "--robust/--no-robust",
             help="Add the robust row: the quintic's robust bisection on 'uncertain' (N = 300 "
             "plants, validated on 1000; about half a minute), or on each --scenario that has "
-            "an [uncertainty] section.",
+            "an uncertainty section.",
         ),
     ] = True,
     debug: DebugOpt = False,

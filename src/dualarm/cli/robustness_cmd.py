@@ -21,18 +21,20 @@ from dualarm.cli.common import (
 @app.command()
 @guarded
 def robustness(
-    duration: Annotated[float, typer.Option("--duration", "-T", help="Motion time T_f [s].")],
+    duration: Annotated[
+        float, typer.Option("--duration", "-T", help="Motion time T_f in seconds.")
+    ],
     trajectory: KindOpt = "quintic",
     scenario: ScenarioOpt = "paper",
     samples: Annotated[
         int | None,
         typer.Option(
-            "--samples", "-n", help="Plants to sample (default: [uncertainty] validation)."
+            "--samples", "-n", help="Plants to sample (default: the set's validation count M)."
         ),
     ] = None,
     seed: Annotated[
         int | None,
-        typer.Option("--seed", help="Seed of the samples (default: [uncertainty] seed)."),
+        typer.Option("--seed", help="Seed of the samples (default: the set's seed)."),
     ] = None,
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[
@@ -41,13 +43,12 @@ def robustness(
     ] = None,
     debug: DebugOpt = False,
 ) -> None:
-    """Run one motion on plants sampled from the scenario's [uncertainty] set (the validation
-    stream: the plants `optimize --robust` validates on, independent of its training plants).
-
-    Prints the violation rate with its Clopper-Pearson interval at the set's confidence, the
-    quantiles of each margin and the worst samples with their plant values. Exit 0 when every
-    sample stays inside the limits, 1 when some sample breaks one, 2 on bad input (a scenario
-    without [uncertainty] included).
+    """Run one motion on plants sampled from the scenario's uncertainty set (by default the M
+    plants of its validation stream: those `optimize --robust` validates on, independent of its
+    training plants) and print the violation rate with its Clopper-Pearson interval at the
+    set's confidence, the quantiles of each margin and the worst samples with their plant
+    values. Exit 0 when every sample stays inside the limits, 1 when some sample breaks one, 2
+    on bad input (a scenario without an uncertainty section included).
     """
     import dataclasses
 

@@ -244,7 +244,7 @@ def robust_search(
     binding = int(at.plants[int(np.argmin(at.worst[0]))])
     notes.append(
         f"robust over {n} plants: {rounds} round(s), active plants {rp.active}, "
-        f"{rp.plants.rollouts} rollouts"
+        f"{rp.plants.rollouts} rollouts on the sampled plants"
     )
     return RobustSearch(
         duration=T,
@@ -267,10 +267,14 @@ def _which(rp: RobustProblem, T: float) -> str:
     bad = [int(i) for i in pm.plants[~pm.feasible[0]]]
     if not bad:
         return ""
-    return (
-        f"; infeasible there: plant(s) {', '.join(map(str, bad))} (plant {bad[0]}: "
-        f"{rp.plants.values[bad[0]]})"
-    )
+    values = ", ".join(f"{k} = {_short(v)}" for k, v in rp.plants.values[bad[0]].items())
+    return f"; infeasible there: plant(s) {', '.join(map(str, bad))} (plant {bad[0]}: {values})"
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, tuple | list):
+        return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"
+    return f"{v:.5g}" if isinstance(v, float) else str(v)
 
 
 def _ladder_notes(at: PlantMargins, ladder: list[float], notes: list[str]) -> bool:
