@@ -175,6 +175,7 @@ def robust10():
 def test_variants_keep_the_nominal_controller():
     sc = _small(4)
     values, variants = plant_variants(sc)
+    assert plant_variants(_small(4, seed=5))[0] == plant_variants(sc, seed=5)[0] != values
     nominal = ClosedLoop(sc)
     for v, s in zip(values, variants, strict=True):
         loop = ClosedLoop(s)

@@ -42,15 +42,24 @@ def require_uncertainty(scenario: Scenario, what: str = "robust planning") -> Un
 
 
 def plant_variants(
-    scenario: Scenario, count: int | None = None, *, stream: int = TRAINING, start: int = 0
+    scenario: Scenario,
+    count: int | None = None,
+    *,
+    stream: int = TRAINING,
+    start: int = 0,
+    seed: int | None = None,
 ) -> tuple[list[dict[str, Any]], list[Scenario]]:
     """Samples ``start`` ... ``start + count - 1`` of a seed stream of the scenario's
     [uncertainty] set: (the drawn plant values, the variant scenarios).
 
-    ``count`` defaults to ``samples`` (training stream) or ``validation`` (validation stream).
-    The same scenario, stream and indices always give the same plants.
+    ``count`` defaults to ``samples`` (training stream) or ``validation`` (validation stream);
+    ``seed`` to the set's own. The same scenario, seed, stream and indices always give the same
+    plants. ``[ClosedLoop(s) for s in variants]`` are the plants' closed loops (or use
+    :class:`PlantSet`).
     """
     spec = require_uncertainty(scenario)
+    if seed is not None:
+        spec = dataclasses.replace(spec, seed=int(seed))
     if count is None:
         count = spec.validation if stream == VALIDATION else spec.samples
     if count < 1:
@@ -136,7 +145,8 @@ class PlantSet:
 
     Parameters
     ----------
-    count, stream, start : which samples of the [uncertainty] set (see :func:`plant_variants`)
+    count, stream, start, seed : which samples of the [uncertainty] set (see
+        :func:`plant_variants`)
     """
 
     def __init__(
@@ -146,11 +156,14 @@ class PlantSet:
         *,
         stream: int = TRAINING,
         start: int = 0,
+        seed: int | None = None,
     ) -> None:
         self.scenario = scenario
         self.stream = stream
         self.start = start
-        self.values, self.scenarios = plant_variants(scenario, count, stream=stream, start=start)
+        self.values, self.scenarios = plant_variants(
+            scenario, count, stream=stream, start=start, seed=seed
+        )
         self.closed_loops = [ClosedLoop(s) for s in self.scenarios]
         self.limits = self.closed_loops[0].model.limits
         self.rollouts = 0
