@@ -242,8 +242,54 @@ def _bound(bo: dict[str, Any]) -> list[str]:
     return lines + _table(header, [_bound_row(r) for r in bo["rows"]])
 
 
+def _kind_row(r: dict[str, Any]) -> list[Any]:
+    if "wall_s" not in r:
+        return [r["scenario"], r["kind"], r.get("error", ""), *[""] * 7]
+    return [
+        r["scenario"],
+        r["kind"],
+        r["method"],
+        _f(r["wall_s"], ".3f"),
+        r["n"],
+        _f(r["first_call_s"], ".3f"),
+        _f(r["duration_s"], ".6f"),
+        _f(r["ratio_to_bound"], ".4f"),
+        _f(r["free_path_bound_s"], ".5f"),
+        r["evaluations"],
+    ]
+
+
+def _kinds(ki: dict[str, Any]) -> list[str]:
+    """Section 5: the closed-loop-verified kinds per scenario."""
+    if "rows" not in ki:
+        return []
+    header = [
+        "scenario",
+        "kind",
+        "method",
+        "wall [s]",
+        "n",
+        "first call [s]",
+        "T_f closed loop [s]",
+        "x straight-path bound",
+        "free-path bound [s]",
+        "rollouts",
+    ]
+    note = (
+        "n = 0: the first call is the timing (spline and free run once; the kernel was "
+        "compiled and toppra imported by the phases before)."
+    )
+    return [
+        "## 5. Fastest kinds",
+        "",
+        *_table(header, [_kind_row(r) for r in ki["rows"]]),
+        note,
+        "",
+    ]
+
+
 def _robust(rb: dict[str, Any]) -> list[str]:
-    """Section 4b: the robust bisection on uncertain and its validation."""
+    """Section 6: the robust bisection on uncertain and its validation."""
     if "search_wall_s" not in rb:
         return []
     v = rb["validation"]
@@ -273,11 +319,11 @@ def _robust(rb: dict[str, Any]) -> list[str]:
         f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
         _f(rb["validation_wall_s"], ".2f"),
     ]
-    return ["## 4b. Robust minimum time (uncertain)", "", *_table(header, [row])]
+    return ["## 6. Robust minimum time (uncertain)", "", *_table(header, [row])]
 
 
 def _memory(report: dict[str, Any]) -> list[str]:
-    """Section 5: peak RSS and load average after each phase, and for the whole run."""
+    """Section 7: peak RSS and load average after each phase, and for the whole run."""
     me = report["memory"]
     rows = [
         [
@@ -291,12 +337,12 @@ def _memory(report: dict[str, Any]) -> list[str]:
     ]
     rows.append(["whole run", _f(report["wall_s"], ".1f"), _f(me["peak_rss_mib"], ".0f"), "", ""])
     header = ["phase", "wall [s]", "peak RSS after [MiB]", "peak grew by [MiB]", "load avg after"]
-    return ["## 5. Memory (peak RSS, ru_maxrss)", "", *_table(header, rows)]
+    return ["## 7. Memory (peak RSS, ru_maxrss)", "", *_table(header, rows)]
 
 
 def _targets(report: dict[str, Any]) -> list[str]:
-    """Section 6: each target, its goal, what this run measured and whether it is met."""
-    lines = ["## 6. Targets", ""]
+    """Section 8: each target, its goal, what this run measured and whether it is met."""
+    lines = ["## 8. Targets", ""]
     if report["config"]["quick"]:
         lines += ["Quick run: sizes differ from the targets' definitions; not judged.", ""]
     met = {True: "yes", False: "**no**"}
@@ -314,6 +360,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_batch(report["batch"]),
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
+        *_kinds(report.get("kinds", {})),
         *_robust(report.get("robust", {})),
         *_memory(report),
         *_targets(report),

@@ -72,6 +72,7 @@ def test_writes_json_with_every_section(quick_report):
         "batch",
         "optimize",
         "bound",
+        "kinds",
         "robust",
         "memory",
         "targets",
@@ -112,7 +113,19 @@ def test_writes_json_with_every_section(quick_report):
             assert r["ga"] == "6x2"
     assert isinstance(data["bound"]["available"], bool)
     assert data["memory"]["peak_rss_mib"] > 0
-    assert set(data["memory"]["phases"]) == {"rollout", "batch", "optimize", "bound", "robust"}
+    assert set(data["memory"]["phases"]) == {
+        "rollout",
+        "batch",
+        "optimize",
+        "bound",
+        "kinds",
+        "robust",
+    }
+    kinds = {(r["scenario"], r["kind"]) for r in data["kinds"]["rows"]}
+    assert kinds == {(s, k) for s in ("paper", "realistic") for k in ("topp", "spline", "free")}
+    for r in data["kinds"]["rows"]:
+        if r["kind"] in ("topp", "spline"):
+            assert r["feasible"] and r["ratio_to_bound"] >= 1.0 - 1e-3, r
     rb = data["robust"]
     assert rb["samples"] == 5 and rb["validation"]["samples"] == 10
     assert rb["duration_s"] > 0 and rb["nominal_duration_s"] > 0
@@ -127,7 +140,15 @@ def test_writes_markdown_tables(quick_report):
     header = next(i for i, line in enumerate(lines) if line.startswith("| batch |"))
     assert lines[header + 1].startswith("|---")
     assert lines[header + 2].startswith("| 1 |")
-    for title in ("Single rollout", "Batch throughput", "optimize()", "Memory", "Targets"):
+    for title in (
+        "Single rollout",
+        "Batch throughput",
+        "optimize()",
+        "Fastest kinds",
+        "Robust minimum time",
+        "Memory",
+        "Targets",
+    ):
         assert title in md, title
 
 

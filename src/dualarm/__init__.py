@@ -30,6 +30,8 @@ _LAZY = {
     "PlantSet": "dualarm.plan.plants",
     "plant_variants": "dualarm.plan.plants",
     "monte_carlo": "dualarm.plan.montecarlo",
+    "sweep": "dualarm.study.sweep_run",
+    "SweepResult": "dualarm.study.sweep_run",
 }
 
 __all__ = [
@@ -43,6 +45,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "SweepResult",
     "Trajectory",
     "UnreachableError",
     "__version__",
@@ -53,6 +56,7 @@ __all__ = [
     "polynomial_trajectory",
     "simulate",
     "simulate_batch",
+    "sweep",
     "task_trajectory",
     "time_optimal_bound",
 ]

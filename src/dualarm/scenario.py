@@ -1,10 +1,10 @@
 """Scenarios: the robot, object, task, controller, plant and optimizer settings of one study.
 
-A scenario is a TOML file (schema in DESIGN.md §4) loaded into frozen dataclasses. Built-in
-scenarios (``paper``, ``realistic``, ``uncertain``) ship as package data and are addressed by
-name; any other argument is a path. Every mistake is a :class:`~dualarm.errors.ScenarioError`
-naming the file, the key and the reason. The optional ``[uncertainty]`` section (DESIGN.md §11)
-is parsed by :mod:`dualarm.uncertainty`.
+A scenario is a TOML file (every key: ``dualarm scenario show paper``) loaded into frozen
+dataclasses. Built-in scenarios (``paper``, ``realistic``, ``uncertain``) ship as package data
+and are addressed by name; any other argument is a path. Every mistake is a
+:class:`~dualarm.errors.ScenarioError` naming the file, the key and the reason. The optional
+``[uncertainty]`` section is parsed by :mod:`dualarm.uncertainty`.
 
 Units: SI throughout (m, rad, s, kg, N, N m).
 """
@@ -157,11 +157,13 @@ class Scenario:
         return parse_scenario(data, self.source)
 
     def to_dict(self) -> dict[str, Any]:
-        """The scenario as plain TOML-like data (the schema of DESIGN.md §4)."""
+        """The scenario as plain TOML-like data (every key of the schema)."""
         d = dataclasses.asdict(self)
         d.pop("source")
         d["arms"] = [dict(a) for a in d["arms"]]
-        _uncertainty_to_dict(self, d)
+        d.pop("uncertainty")  # its TOML form, not the dataclass's (or nothing)
+        if self.uncertainty is not None:
+            d["uncertainty"] = self.uncertainty.to_dict()
         return _plain(d)
 
 
@@ -319,7 +321,11 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     sections = {k: _convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
     sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
     _check_cross(sc, source)
-    return _with_uncertainty(sc, data, source)
+    if "uncertainty" in data:  # optional (absent: None, old files stay valid)
+        keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
+        u = parse_uncertainty(data["uncertainty"], keys, source)
+        sc = dataclasses.replace(sc, uncertainty=u)
+    return sc
 
 
 def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
@@ -366,24 +372,6 @@ def _toml(v: Any) -> str:
     if isinstance(v, list):
         return "[" + ", ".join(_toml(x) for x in v) + "]"
     return repr(v)
-
-
-# ---- [uncertainty] (DESIGN.md §11; schema and sampling in dualarm.uncertainty) -----------------
-def _with_uncertainty(sc: Scenario, data: dict[str, Any], source: str) -> Scenario:
-    """``sc`` with its optional [uncertainty] section (absent: None, old files stay valid)."""
-    if "uncertainty" not in data:
-        return sc
-    plant_keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
-    return dataclasses.replace(
-        sc, uncertainty=parse_uncertainty(data["uncertainty"], plant_keys, source)
-    )
-
-
-def _uncertainty_to_dict(sc: Scenario, d: dict[str, Any]) -> None:
-    """Replace the dataclass form of [uncertainty] in ``d`` by its TOML form (or drop it)."""
-    d.pop("uncertainty", None)
-    if sc.uncertainty is not None:
-        d["uncertainty"] = sc.uncertainty.to_dict()
 
 
 def as_array(values: tuple[float, ...]) -> np.ndarray:

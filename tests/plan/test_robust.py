@@ -24,8 +24,9 @@ from dualarm.cli import app
 from dualarm.errors import InfeasibleError
 from dualarm.plan.constraints import rollout_margins
 from dualarm.plan.montecarlo import clopper_pearson, monte_carlo
-from dualarm.plan.optimize import _inner_search, optimize
+from dualarm.plan.optimize import optimize
 from dualarm.plan.plants import PlantMargins, PlantSet, plant_variants
+from dualarm.plan.polynomial import _inner_search
 from dualarm.plan.problem import DurationProblem
 from dualarm.plan.robust import RobustProblem, certified_epsilon, robust_search
 from dualarm.plan.search import bisect

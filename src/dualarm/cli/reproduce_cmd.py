@@ -12,44 +12,63 @@ from dualarm.cli.common import (
     app,
     guarded,
 )
+from dualarm.errors import DualArmError
+
+KindsOpt = Annotated[
+    str,
+    typer.Option(
+        "--kinds",
+        "-k",
+        help="Comma-separated trajectory kinds, or 'all' (default: every kind whose planner "
+        "is installed). cubic/quintic: the paper's table; topp, spline, free: the table of "
+        "the fastest kinds. 'cubic,quintic' is the paper's study alone (spline's search "
+        "takes most of the extra minute).",
+    ),
+]
+RobustRowsOpt = Annotated[
+    bool,
+    typer.Option(
+        "--robust/--no-robust",
+        help="Add the robust rows: the robust plans of the chosen kinds among "
+        "(quintic) on 'uncertain' (N = 300 plants, validated on 1000; about "
+        "half a minute), or on each --scenario that has an uncertainty section.",
+    ),
+]
 
 
 @app.command()
 @guarded
 def reproduce(
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("out"),
-    seed: Annotated[int, typer.Option("--seed", help="GA seed.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the GA and CMA-ES.")] = 0,
     scenario: Annotated[
         list[str] | None,
         typer.Option("--scenario", "-s", help="Scenario(s) to run (default: paper and realistic)."),
     ] = None,
-    robust: Annotated[
-        bool,
-        typer.Option(
-            "--robust/--no-robust",
-            help="Add the robust row: the quintic's robust bisection on 'uncertain' (N = 300 "
-            "plants, validated on 1000; about half a minute), or on each --scenario that has "
-            "an uncertainty section.",
-        ),
-    ] = True,
+    kinds: KindsOpt = "all",
+    robust: RobustRowsOpt = True,
     debug: DebugOpt = False,
 ) -> None:
     """The paper's study end to end: cubic and quintic, GA (closed loop, the paper's settings),
     bisection (closed loop) and the exact open-loop optimum, on paper and realistic; one table,
     a summary JSON, the polynomials, the figures of the paper's Fig. 4-21 and GA convergence.
-    The robust row (--no-robust leaves it out): the quintic's shortest T_f feasible on every
-    plant sampled from the uncertainty set of 'uncertain', its certified epsilon and its
-    validation on fresh plants, with the torque envelope and margin histograms."""
+    Then the fastest kinds (topp, spline, free), each closed-loop verified, in a second table
+    beside the quintic, the straight-path bound and the free-path bound, with the phase plane
+    and the torques of the fastest verified motion. The robust rows (--no-robust leaves them
+    out): the shortest T_f feasible on every plant sampled from the uncertainty set of
+    'uncertain', its certified epsilon and its validation on fresh plants, with the torque
+    envelope and margin histograms."""
     import time
 
     from rich.console import Console
 
     from dualarm.report.export import ensure_dir
     from dualarm.scenario import load_scenario
-    from dualarm.sim import ClosedLoop, warm_up
-    from dualarm.study import bound_summary, robust_table, run_case, study_table, write_study
+    from dualarm.sim import warm_up
+    from dualarm.study import fast_table, robust_table, study_table, write_study
     from dualarm.version import __version__
 
+    chosen = _kinds(kinds)
     names = scenario or ["paper", "realistic"]
     loaded = [load_scenario(s) for s in names]  # every scenario checked before any work
     uncertain = []
@@ -61,24 +80,25 @@ def reproduce(
     t0 = time.perf_counter()
     with console.status("compiling the simulator (once per installation) ..."):
         compile_s = warm_up(loaded[0])
-    cases = []
+    cases, fast = [], []
     for sc in loaded:
-        closed_loop = ClosedLoop(sc)
-        with console.status(f"{sc.name}: time-optimal bound ..."):
-            bound = bound_summary(sc, closed_loop)
-        for kind in ("cubic", "quintic"):
-            with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
-                cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
-    robust_cases = _robust_cases(uncertain, console)
+        c, f = _scenario(sc, chosen, seed, console)
+        cases += c
+        fast += f
+    robust_cases = _robust_cases(uncertain, chosen, console)
     meta = {
         "compile_wall_time": compile_s,
         "seed": seed,
         "version": __version__,
         "scenarios": names,
+        "kinds": list(chosen),
         "wall_time": time.perf_counter() - t0,
     }
-    files = write_study(cases, out, meta, robust_cases)
-    Console(width=200).print(study_table(cases))
+    files = write_study(cases, out, meta, fast, robust_cases)
+    if cases:
+        Console(width=200).print(study_table(cases))
+    if fast:
+        Console(width=200).print(fast_table(fast))
     if robust_cases:
         Console(width=200).print(robust_table(robust_cases))
     typer.echo(
@@ -88,14 +108,65 @@ def reproduce(
     )
 
 
-def _robust_cases(scenarios: list[Any], console: Any) -> list[Any]:
-    """The robust row of each scenario (which has an [uncertainty] section) and robust kind."""
+def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...], console: Any) -> list[Any]:
+    """The robust row of each scenario (which has an [uncertainty] section) and each chosen
+    robust kind."""
     from dualarm.study import ROBUST_KINDS, run_robust_case
 
     cases = []
     for sc in scenarios:
-        for kind in ROBUST_KINDS:
+        for kind in (k for k in ROBUST_KINDS if k in chosen):
             n = sc.uncertainty.samples
-            with console.status(f"{sc.name} {kind}: robust bisection on {n} plants ..."):
+            with console.status(f"{sc.name} {kind}: robust plan on {n} plants ..."):
                 cases.append(run_robust_case(sc, kind))
     return cases
+
+
+def _scenario(sc: Any, chosen: tuple[str, ...], seed: int, console: Any) -> tuple[list, list]:
+    """One scenario's cases: the paper's (cubic, quintic) and the fastest kinds' (0 or 1)."""
+    from dualarm.plan.bound import time_optimal_bound
+    from dualarm.sim import ClosedLoop
+    from dualarm.study import FAST_KINDS, bound_summary, run_case, run_fast_case
+
+    closed_loop = ClosedLoop(sc)
+    with console.status(f"{sc.name}: time-optimal bound ..."):
+        b = time_optimal_bound(sc, closed_loop=closed_loop)
+        bound = bound_summary(sc, closed_loop, b)
+    cases = []
+    for kind in (k for k in ("cubic", "quintic") if k in chosen):
+        with console.status(f"{sc.name} {kind}: GA, bisection, exact ..."):
+            cases.append(run_case(sc, kind, seed, closed_loop=closed_loop, bound=bound))
+    fast_kinds = [k for k in FAST_KINDS if k in chosen]
+    if not fast_kinds:
+        return cases, []
+    with console.status(f"{sc.name}: the fastest kinds ...") as st:
+        fast = run_fast_case(
+            sc,
+            fast_kinds,
+            seed,
+            closed_loop=closed_loop,
+            bound=b,
+            bound_summary=bound,
+            polynomials={c.kind: c.bisect for c in cases},
+            progress=lambda k: st.update(f"{sc.name} {k}: planning on the closed loop ..."),
+        )
+    return cases, [fast]
+
+
+def _kinds(text: str) -> tuple[str, ...]:
+    """The kinds of ``--kinds`` in the registry's order; bad input names an unknown or
+    unavailable one."""
+    from dualarm.plan.kinds import KINDS, available_kinds, get_kind
+
+    if text.strip() == "all":
+        return available_kinds()
+    asked = [k.strip() for k in text.split(",") if k.strip()]
+    if not asked:
+        raise DualArmError("--kinds needs at least one kind (or 'all')")
+    for k in asked:
+        try:
+            kind = get_kind(k)
+        except DualArmError:
+            raise DualArmError(f"--kinds: unknown kind {k!r} (kinds: {', '.join(KINDS)})") from None
+        kind.load_planner()  # an unavailable planner is bad input now, before any work
+    return tuple(k for k in KINDS if k in asked)

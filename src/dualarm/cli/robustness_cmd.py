@@ -49,15 +49,19 @@ def robustness(
     set's confidence, the quantiles of each margin and the worst samples with their plant
     values. Exit 0 when every sample stays inside the limits, 1 when some sample breaks one, 2
     on bad input (a scenario without an uncertainty section included).
+
+    cubic/quintic: the polynomial of duration T; topp, spline, free: the kind's optimised
+    nominal reference stretched in time to T, as in simulate (a robust topp or spline plan
+    has a shape of its own, validated by optimize --robust itself).
     """
     import dataclasses
 
     from dualarm.errors import DualArmError
+    from dualarm.plan.kinds import reference_for
     from dualarm.plan.montecarlo import monte_carlo
     from dualarm.plan.plants import require_uncertainty
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
-    from dualarm.trajectory import task_trajectory
 
     check_kind(trajectory)
     sc = load_scenario(scenario)
@@ -68,7 +72,7 @@ def robustness(
         if seed < 0:
             raise DualArmError(f"--seed must be >= 0, got {seed}")
         sc = sc.replace(uncertainty=dataclasses.replace(spec, seed=seed))
-    tr = task_trajectory(sc, trajectory, duration)
+    tr = reference_for(sc, trajectory, duration)
     mc = monte_carlo(sc, tr, samples, kind=trajectory, envelope=plots is not None)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -16,6 +16,7 @@ from dualarm.cli.common import (
     check_kind,
     guarded,
 )
+from dualarm.errors import DualArmError
 
 
 @app.command()
@@ -32,20 +33,29 @@ def simulate(
         Path | None, typer.Option("--csv", help="Write every sample as CSV.")
     ] = None,
     plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the spline's CMA-ES.")] = 0,
     debug: DebugOpt = False,
 ) -> None:
-    """Simulate the closed loop (controller eq. 12 driving the plant) for one duration."""
+    """Simulate the closed loop (controller eq. 12 driving the plant) for one duration.
+
+    cubic/quintic: the polynomial of duration T. topp, spline, free: the kind's optimised,
+    closed-loop-verified reference (planned first: seconds for topp, up to a minute for
+    spline) stretched in time to T, exactly."""
     from dualarm.plan.constraints import rollout_margins
+    from dualarm.plan.kinds import reference_for
     from dualarm.report.export import rollout_csv, write_json_atomic
     from dualarm.report.summary import rollout_summary
     from dualarm.scenario import load_scenario
+    from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
-    from dualarm.trajectory import task_trajectory
 
     check_kind(trajectory)
     sc = load_scenario(scenario)
-    tr = task_trajectory(sc, trajectory, duration)
-    ro = run_sim(sc, tr, t_end=t_end)
+    if not (np.isfinite(duration) and duration > 0):
+        raise DualArmError(f"--duration must be a finite number > 0 s, got {duration}")
+    cl = ClosedLoop(sc)
+    tr = reference_for(sc, trajectory, duration, seed=seed, closed_loop=cl)
+    ro = run_sim(sc, tr, t_end=t_end, closed_loop=cl)
     m = rollout_margins(ro)
     feasible = m.feasible
     b = m.binding if m.completed else None
@@ -72,6 +82,15 @@ def simulate(
         f"{sc.name} {trajectory} T_f = {duration:g} s: "
         f"{'feasible' if feasible else 'INFEASIBLE'} ({ro.status})"
     )
+    _echo_details(ro, m, b)
+    if plots:
+        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+    if not ro.completed:
+        raise typer.Exit(1)
+
+
+def _echo_details(ro: Any, m: Any, b: Any) -> None:
+    """Margins, the binding constraint, the largest tracking error and the grasp forces."""
     for k, v in m.by_kind.items():
         typer.echo(f"  margin {k:15s} {v: .6f}")
     if b is not None:
@@ -90,7 +109,3 @@ def simulate(
             else ""
         )
     )
-    if plots:
-        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
-    if not ro.completed:
-        raise typer.Exit(1)

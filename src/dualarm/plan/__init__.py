@@ -1,6 +1,8 @@
-"""Minimum-time planning with the controller in the loop (eq. 18-19)."""
+"""Minimum-time planning with the controller in the loop (eq. 18-19), for every trajectory kind
+of the registry :mod:`dualarm.plan.kinds`."""
 
 from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
+from dualarm.plan.kinds import KINDS, Kind, get_kind, reference_for
 from dualarm.plan.montecarlo import MonteCarloResult, clopper_pearson, monte_carlo
 from dualarm.plan.optimize import METHODS, optimize
 from dualarm.plan.plants import PlantMargins, PlantSet, plant_variants
@@ -11,10 +13,12 @@ from dualarm.plan.search import bisect, exact
 
 __all__ = [
     "CONSTRAINTS",
+    "KINDS",
     "METHODS",
     "Binding",
     "DurationProblem",
     "Evaluation",
+    "Kind",
     "Margins",
     "MonteCarloResult",
     "PlanResult",
@@ -26,9 +30,11 @@ __all__ = [
     "certified_epsilon",
     "clopper_pearson",
     "exact",
+    "get_kind",
     "monte_carlo",
     "optimize",
     "plant_variants",
+    "reference_for",
     "robust_plan",
     "robust_search",
     "rollout_margins",

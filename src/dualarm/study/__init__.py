@@ -1,7 +1,11 @@
 """Studies: many plans computed and written together. ``paper`` is the paper's study
-(``dualarm reproduce``): its cases and their outputs; ``robust`` its robust row."""
+(``dualarm reproduce``): its cases and their outputs; ``fastest`` its second part, the
+closed-loop-verified fastest kinds (topp, spline, free); ``robust`` its robust rows."""
 
+from dualarm.study.fastest import FAST_KINDS, FastCase, run_fast_case
 from dualarm.study.outputs import (
+    fast_rows,
+    fast_table,
     markdown_table,
     robust_table,
     study_rows,
@@ -18,16 +22,21 @@ from dualarm.study.robust import (
 )
 
 __all__ = [
+    "FAST_KINDS",
     "PAPER_TF",
     "ROBUST_KINDS",
+    "FastCase",
     "RobustCase",
     "StudyCase",
     "bound_summary",
+    "fast_rows",
+    "fast_table",
     "markdown_table",
     "robust_figures",
     "robust_rows",
     "robust_table",
     "run_case",
+    "run_fast_case",
     "run_robust_case",
     "study_rows",
     "study_table",
