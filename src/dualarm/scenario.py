@@ -6,6 +6,7 @@ and are addressed by name; any other argument is a path. Every mistake is a
 :class:`~dualarm.errors.ScenarioError` naming the file, the key and the reason. The optional
 ``[uncertainty]`` section is parsed by :mod:`dualarm.uncertainty`.
 
+The typed fields and the conversion of TOML tables into them are :mod:`dualarm.schema`'s.
 Units: SI throughout (m, rad, s, kg, N, N m).
 """
 
@@ -22,83 +23,78 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError
+from dualarm.schema import convert, convert_value, plain, spec
 from dualarm.uncertainty import UncertaintyParams, parse_uncertainty
 
 BUILTIN_SCENARIOS = ("paper", "realistic", "uncertain")
-
-
-def _spec(
-    kind: str, n: int = 0, *, check: str = "", default: Any = dataclasses.MISSING, choices=()
-):
-    """Field metadata: kind in {float, int, str, bool, vec}; check in {'', '>0', '>=0', 'sign'}."""
-    meta = {"kind": kind, "n": n, "check": check, "choices": tuple(choices)}
-    if default is dataclasses.MISSING:
-        return field(metadata=meta)
-    return field(default=default, metadata=meta)
+GRASP_TOLERANCE = 0.01
+"""How far a grasp point may lie off the object's boundary, as a fraction of its smaller side."""
+MIN_STEPS = 20
+"""Fewest simulation steps the shortest candidate duration (optimizer.duration_bounds) may span."""
 
 
 @dataclass(frozen=True)
 class ArmParams:
     """One planar 3R arm: geometry, inertia, grasp and the limits of Table 1."""
 
-    base: tuple[float, ...] = _spec("vec", 2)
-    link_lengths: tuple[float, ...] = _spec("vec", 3, check=">0")
-    link_com: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    link_masses: tuple[float, ...] = _spec("vec", 3, check=">0")
-    link_inertias: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    rotor_inertias: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    elbow: int = _spec("int", check="sign")
-    grasp_point: tuple[float, ...] = _spec("vec", 2)
-    grasp_angle: float = _spec("float")
-    joint_min: tuple[float, ...] = _spec("vec", 3)
-    joint_max: tuple[float, ...] = _spec("vec", 3)
-    velocity_max: tuple[float, ...] = _spec("vec", 3, check=">0")
-    torque_max: tuple[float, ...] = _spec("vec", 3, check=">0")
+    base: tuple[float, ...] = spec("vec", 2)
+    link_lengths: tuple[float, ...] = spec("vec", 3, check=">0")
+    link_com: tuple[float, ...] = spec("vec", 3, check=">=0")
+    link_masses: tuple[float, ...] = spec("vec", 3, check=">0")
+    link_inertias: tuple[float, ...] = spec("vec", 3, check=">=0")
+    rotor_inertias: tuple[float, ...] = spec("vec", 3, check=">=0")
+    elbow: int = spec("int", check="sign")
+    grasp_point: tuple[float, ...] = spec("vec", 2)
+    grasp_angle: float = spec("float")
+    joint_min: tuple[float, ...] = spec("vec", 3)
+    joint_max: tuple[float, ...] = spec("vec", 3)
+    velocity_max: tuple[float, ...] = spec("vec", 3, check=">0")
+    torque_max: tuple[float, ...] = spec("vec", 3, check=">0")
 
 
 @dataclass(frozen=True)
 class ObjectParams:
     """The rigid carried object (eq. 3)."""
 
-    mass: float = _spec("float", check=">0")
-    inertia: float = _spec("float", check=">0")
-    size: tuple[float, ...] = _spec("vec", 2, check=">0")
+    mass: float = spec("float", check=">0")
+    inertia: float = spec("float", check=">0")
+    size: tuple[float, ...] = spec("vec", 2, check=">0")
 
 
 @dataclass(frozen=True)
 class TaskParams:
     """Start and goal object poses z = [x, y, θ] and optional boundary derivatives (eq. 15, 17)."""
 
-    start: tuple[float, ...] = _spec("vec", 3)
-    goal: tuple[float, ...] = _spec("vec", 3)
-    start_velocity: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    goal_velocity: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    start_acceleration: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    goal_acceleration: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
+    start: tuple[float, ...] = spec("vec", 3)
+    goal: tuple[float, ...] = spec("vec", 3)
+    start_velocity: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    goal_velocity: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    start_acceleration: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    goal_acceleration: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
 
 
 @dataclass(frozen=True)
 class ControllerParams:
     """Gains of the hybrid position/force controller (eq. 5, 12) and its optional squeeze."""
 
-    gamma: tuple[float, ...] = _spec("vec", 3, check=">0")
-    Ks: tuple[float, ...] = _spec("vec", 6, check=">0")
-    internal_force: tuple[float, ...] = _spec("vec", 2, check=">=0", default=(0.0, 0.0))
+    gamma: tuple[float, ...] = spec("vec", 3, check=">0")
+    Ks: tuple[float, ...] = spec("vec", 6, check=">0")
+    internal_force: tuple[float, ...] = spec("vec", 2, check=">=0", default=(0.0, 0.0))
 
 
 @dataclass(frozen=True)
 class PlantParams:
     """How the simulated robot differs from the controller's model (all default to ideal)."""
 
-    object_mass_scale: float = _spec("float", check=">0", default=1.0)
-    link_mass_scale: float = _spec("float", check=">0", default=1.0)
-    initial_error: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    viscous_friction: tuple[float, ...] = _spec("vec", 6, check=">=0", default=(0.0,) * 6)
-    joint_angle_noise: float = _spec("float", check=">=0", default=0.0)
-    joint_velocity_noise: float = _spec("float", check=">=0", default=0.0)
-    noise_seed: int = _spec("int", check=">=0", default=0)
-    control_period: float = _spec("float", check=">=0", default=0.0)
-    torque_saturation: bool = _spec("bool", default=False)
+    object_mass_scale: float = spec("float", check=">0", default=1.0)
+    link_mass_scale: float = spec("float", check=">0", default=1.0)
+    initial_error: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    viscous_friction: tuple[float, ...] = spec("vec", 6, check=">=0", default=(0.0,) * 6)
+    joint_angle_noise: float = spec("float", check=">=0", default=0.0)
+    joint_velocity_noise: float = spec("float", check=">=0", default=0.0)
+    noise_seed: int = spec("int", check=">=0", default=0)
+    control_period: float = spec("float", check=">=0", default=0.0)
+    torque_saturation: bool = spec("bool", default=False)
 
     @property
     def is_ideal(self) -> bool:
@@ -114,21 +110,21 @@ class PlantParams:
 class SimulationParams:
     """Fixed-step integration settings."""
 
-    dt: float = _spec("float", check=">0", default=0.001)
+    dt: float = spec("float", check=">0", default=0.001)
 
 
 @dataclass(frozen=True)
 class OptimizerParams:
     """The paper's GA settings and the search interval for T_f."""
 
-    population_size: int = _spec("int", check=">0")
-    max_generations: int = _spec("int", check=">0")
-    elite_count: int = _spec("int", check=">=0")
-    function_tolerance: float = _spec("float", check=">=0")
-    crossover: str = _spec("str", choices=("scattered", "intermediate", "arithmetic"))
-    duration_bounds: tuple[float, ...] = _spec("vec", 2, check=">0")
-    max_stall_generations: int = _spec("int", check=">0", default=50)
-    crossover_fraction: float = _spec("float", check=">=0", default=0.8)
+    population_size: int = spec("int", check=">0")
+    max_generations: int = spec("int", check=">0")
+    elite_count: int = spec("int", check=">=0")
+    function_tolerance: float = spec("float", check=">=0")
+    crossover: str = spec("str", choices=("scattered", "intermediate", "arithmetic"))
+    duration_bounds: tuple[float, ...] = spec("vec", 2, check=">0")
+    max_stall_generations: int = spec("int", check=">0", default=50)
+    crossover_fraction: float = spec("float", check=">=0", default=0.8)
 
 
 @dataclass(frozen=True)
@@ -164,7 +160,7 @@ class Scenario:
         d.pop("uncertainty")  # its TOML form, not the dataclass's (or nothing)
         if self.uncertainty is not None:
             d["uncertainty"] = self.uncertainty.to_dict()
-        return _plain(d)
+        return plain(d)
 
 
 _SECTIONS = {
@@ -177,98 +173,17 @@ _SECTIONS = {
 }
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
-
-
-def _convert(cls: type, table: Any, src: str, prefix: str) -> Any:
-    """Build dataclass ``cls`` from a TOML table, checking keys, types, lengths and ranges."""
-    if not isinstance(table, dict):
-        raise ScenarioError(src, prefix, f"must be a table, got {type(table).__name__}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    for key in table:
-        if key not in fields:
-            raise ScenarioError(
-                src, f"{prefix}.{key}", f"unknown key (known keys: {', '.join(fields)})"
-            )
-    values: dict[str, Any] = {}
-    for name, f in fields.items():
-        key = f"{prefix}.{name}"
-        if name not in table:
-            if f.default is dataclasses.MISSING:
-                raise ScenarioError(src, key, "missing key")
-            values[name] = f.default
-            continue
-        values[name] = _convert_value(table[name], f.metadata, src, key)
-    return cls(**values)
-
-
-def _convert_value(v: Any, meta: Any, src: str, key: str) -> Any:
-    kind, n, check = meta["kind"], meta["n"], meta["check"]
-    if kind == "float":
-        if not _is_number(v):
-            raise ScenarioError(src, key, f"expected a number, got {v!r}")
-        out: Any = float(v)
-        items = [out]
-    elif kind == "int":
-        if not isinstance(v, int) or isinstance(v, bool):
-            raise ScenarioError(src, key, f"expected an integer, got {v!r}")
-        out = int(v)
-        items = [out]
-    elif kind == "bool":
-        if not isinstance(v, bool):
-            raise ScenarioError(src, key, f"expected true or false, got {v!r}")
-        return v
-    elif kind == "str":
-        if not isinstance(v, str):
-            raise ScenarioError(src, key, f"expected a string, got {v!r}")
-        if meta["choices"] and v not in meta["choices"]:
-            raise ScenarioError(src, key, f"must be one of {', '.join(meta['choices'])}, got {v!r}")
-        return v
-    else:  # vec
-        if not isinstance(v, list) or not all(_is_number(x) for x in v):
-            raise ScenarioError(src, key, f"expected a list of {n} numbers, got {v!r}")
-        if len(v) != n:
-            raise ScenarioError(src, key, f"expected {n} values, got {len(v)}")
-        out = tuple(float(x) for x in v)
-        items = list(out)
-    for x in items:
-        if not math.isfinite(x):
-            raise ScenarioError(src, key, f"must be finite, got {x!r}")
-        if check == ">0" and not x > 0:
-            raise ScenarioError(src, key, f"must be > 0, got {x!r}")
-        if check == ">=0" and not x >= 0:
-            raise ScenarioError(src, key, f"must be >= 0, got {x!r}")
-        if check == "sign" and x not in (-1, 1):
-            raise ScenarioError(src, key, f"must be -1 or +1, got {x!r}")
-    return out
-
-
 def _check_cross(sc: Scenario, src: str) -> None:
     """Checks that involve several keys."""
     for i, arm in enumerate(sc.arms):
         for j, (lo, hi) in enumerate(zip(arm.joint_min, arm.joint_max, strict=True)):
             if not lo < hi:
-                raise ScenarioError(
-                    src,
-                    f"arms[{i}].joint_min",
-                    f"joint {j + 1}: min {lo} must be below max {hi} (arms[{i}].joint_max)",
-                )
+                why = f"joint {j + 1}: min {lo} must be below max {hi} (arms[{i}].joint_max)"
+                raise ScenarioError(src, f"arms[{i}].joint_min", why)
         for j, (c, ln) in enumerate(zip(arm.link_com, arm.link_lengths, strict=True)):
             if c > ln:
-                raise ScenarioError(
-                    src,
-                    f"arms[{i}].link_com",
-                    f"link {j + 1}: {c} lies beyond the link length {ln}",
-                )
+                why = f"link {j + 1}: {c} lies beyond the link length {ln}"
+                raise ScenarioError(src, f"arms[{i}].link_com", why)
     opt = sc.optimizer
     lo, hi = opt.duration_bounds
     if not lo < hi:
@@ -276,11 +191,8 @@ def _check_cross(sc: Scenario, src: str) -> None:
             src, "optimizer.duration_bounds", f"lower bound {lo} must be below upper bound {hi}"
         )
     if opt.elite_count >= opt.population_size:
-        raise ScenarioError(
-            src,
-            "optimizer.elite_count",
-            f"must be below population_size ({opt.population_size}), got {opt.elite_count}",
-        )
+        why = f"must be below population_size ({opt.population_size}), got {opt.elite_count}"
+        raise ScenarioError(src, "optimizer.elite_count", why)
     if opt.crossover_fraction > 1:
         raise ScenarioError(
             src, "optimizer.crossover_fraction", f"must be <= 1, got {opt.crossover_fraction}"
@@ -291,11 +203,35 @@ def _check_cross(sc: Scenario, src: str) -> None:
     if period > 0:
         ratio = period / dt
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            why = f"must be a whole multiple of simulation.dt ({dt}), got {period}"
+            raise ScenarioError(src, "plant.control_period", why)
+
+
+def _check_grasp(sc: Scenario, src: str) -> None:
+    """Each grasp point lies on the boundary of the object's box (``object.size``, centred)."""
+    half = np.asarray(sc.object.size) / 2.0
+    tol = GRASP_TOLERANCE * 2.0 * float(half.min())
+    for i, arm in enumerate(sc.arms):
+        p = np.abs(np.asarray(arm.grasp_point))
+        if not (np.all(p <= half + tol) and np.any(np.abs(p - half) <= tol)):
             raise ScenarioError(
                 src,
-                "plant.control_period",
-                f"must be a whole multiple of simulation.dt ({dt}), got {period}",
+                f"arms[{i}].grasp_point",
+                f"{list(arm.grasp_point)} is not on the boundary of the {sc.object.size[0]:g} x "
+                f"{sc.object.size[1]:g} m object (object.size; faces at x = ±{half[0]:g}, "
+                f"y = ±{half[1]:g} m, tolerance {tol:.3g} m)",
             )
+
+
+def _check_steps(sc: Scenario, src: str) -> None:
+    """The step dt is small against the shortest duration the optimizer may try."""
+    dt, lo = sc.simulation.dt, sc.optimizer.duration_bounds[0]
+    if dt > lo / MIN_STEPS:
+        why = (
+            f"{dt:g} s is too long for the shortest candidate duration {lo:g} s "
+            f"(optimizer.duration_bounds): at most {lo / MIN_STEPS:.3g} s ({MIN_STEPS} steps)"
+        )
+        raise ScenarioError(src, "simulation.dt", why)
 
 
 def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
@@ -310,17 +246,19 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise ScenarioError(source, "name", f"expected a non-empty string, got {name!r}")
-    gravity = _convert_value(
+    gravity = convert_value(
         data["gravity"], {"kind": "float", "n": 0, "check": ">=0"}, source, "gravity"
     )
     arms_raw = data["arms"]
     if not isinstance(arms_raw, list) or len(arms_raw) != 2:
         got = len(arms_raw) if isinstance(arms_raw, list) else type(arms_raw).__name__
         raise ScenarioError(source, "arms", f"expected exactly 2 [[arms]] tables, got {got}")
-    arms = tuple(_convert(ArmParams, a, source, f"arms[{i}]") for i, a in enumerate(arms_raw))
-    sections = {k: _convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
+    arms = tuple(convert(ArmParams, a, source, f"arms[{i}]") for i, a in enumerate(arms_raw))
+    sections = {k: convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
     sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
     _check_cross(sc, source)
+    _check_grasp(sc, source)
+    _check_steps(sc, source)
     if "uncertainty" in data:  # optional (absent: None, old files stay valid)
         keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
         u = parse_uncertainty(data["uncertainty"], keys, source)
@@ -337,6 +275,8 @@ def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
     else:
         path = Path(name_or_path)
         source = str(path)
+        if path.is_dir():
+            raise ScenarioError(source, "", "is a directory, not a scenario file")
         if not path.is_file():
             known = ", ".join(BUILTIN_SCENARIOS)
             raise ScenarioError(source, "", f"no such file (built-in scenarios: {known})")
@@ -349,6 +289,16 @@ def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, "", f"invalid TOML: {exc}") from None
     return parse_scenario(data, source)
+
+
+def as_scenario(scenario: Scenario | str | Path) -> Scenario:
+    """``scenario`` itself, or the built-in scenario it names, or the TOML file at that path:
+    what every public function that takes a scenario accepts (as the command line does)."""
+    if isinstance(scenario, str | Path):
+        return load_scenario(scenario)
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a Scenario, a name or a path, not {type(scenario)}")
+    return scenario
 
 
 def dumps_scenario(sc: Scenario) -> str:

@@ -3,21 +3,25 @@ formula, or the kind's own search)."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
+    ExportOpt,
     KindOpt,
+    RateOpt,
     ScenarioOpt,
     app,
     check_kind,
+    file_tag,
     format_plant,
     guarded,
 )
+from dualarm.cli.output import say
 from dualarm.errors import DualArmError
 
 MethodOpt = Annotated[
@@ -36,6 +40,9 @@ LoopOpt = Annotated[
         help="closed (controller in the loop; default, and the only loop of topp, spline "
         "and free) or open (inverse dynamics; the only loop of exact).",
     ),
+]
+SeedOpt = Annotated[
+    int, typer.Option("--seed", min=0, help="Seed of the GA and of CMA-ES (an integer >= 0).")
 ]
 BudgetOpt = Annotated[
     int | None,
@@ -64,32 +71,37 @@ RobustOpt = Annotated[
 ]
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def optimize(
     trajectory: KindOpt = "quintic",
     method: MethodOpt = None,
     loop: LoopOpt = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the GA and of CMA-ES.")] = 0,
+    seed: SeedOpt = 0,
     budget: BudgetOpt = None,
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: PlotsOpt = None,
+    export: ExportOpt = None,
+    rate: RateOpt = None,
     robust: RobustOpt = False,
     debug: DebugOpt = False,
 ) -> None:
-    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19. topp,
-    spline and free are always verified on the closed loop: their answer is feasible and a
-    1e-5 relative time stretch faster is not; their JSON has "coefficients": null and a
-    "details" object (the kind's own description). With --robust the answer must hold on
-    every one of the N plants sampled from the scenario's uncertainty section (try --scenario
-    uncertain); the JSON adds "robust": epsilon = 1 - (1 - confidence)^(1/N), so that
-    P(violation probability > epsilon) <= 1 - confidence, the binding sample, and the
-    violation count, rate and Clopper-Pearson interval on M fresh plants. A scenario without
-    an uncertainty section, --method exact, --loop open or a kind without a robust planner is
-    bad input (exit 2) with --robust.
-    """
+    """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
+    when no duration inside optimizer.duration_bounds is feasible. topp, spline and free are
+    always verified on the closed loop: their answer is feasible and a 1e-5 relative time
+    stretch faster is not; their JSON has "coefficients": null and a "details" object (the
+    kind's own description). With --robust the answer must hold on every one of the N plants
+    sampled from the scenario's uncertainty section (try --scenario uncertain); the JSON adds
+    "robust": epsilon = 1 - (1 - confidence)^(1/N), so that P(violation probability >
+    epsilon) <= 1 - confidence, the binding sample, and the violation count, rate and
+    Clopper-Pearson interval on M fresh plants. A scenario without an uncertainty section,
+    --method exact, --loop open or a kind without a robust planner is bad input (exit 2) with
+    --robust."""
+    import numpy as np
+
     from dualarm.report.export import write_json_atomic
+    from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
 
     check_kind(trajectory, method)
@@ -97,48 +109,57 @@ def optimize(
         raise DualArmError(f"--loop must be closed or open, got {loop!r}")
     if budget is not None and budget < 1:
         raise DualArmError(f"--budget must be >= 1, got {budget}")
+    if rate is not None and not (np.isfinite(rate) and rate > 0):
+        raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
     sc = load_scenario(scenario)
-    res = _with_progress(sc, trajectory, method, loop, seed, options, robust)
+    res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+    for n in res.notes:
+        if n.startswith("warning: "):
+            say(f"dualarm: {n}", err=True)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(json_path, res.to_dict())
+    if export:
+        write_plan_csv(export, res.plan(rate))
     if plots:
-        _result_figures(sc, res, plots)
-    typer.echo(
+        _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, res.method))
+    n = res.evaluations
+    say(
         f"{sc.name} {trajectory} {res.method} ({res.loop} loop{', robust' if robust else ''}): "
-        f"T_f = {res.duration:.7g} s  [{res.evaluations} evaluations, {res.wall_time:.2f} s]"
+        f"T_f = {res.duration:.7g} s  "
+        f"[{n} evaluation{'' if n == 1 else 's'}, {res.wall_time:.2f} s]"
     )
     if res.binding:
-        typer.echo(f"  binding: {res.binding.describe()}")
+        say(f"  binding: {res.binding.describe()}")
     d = res.details
     if "ratio_to_bound" in d:
-        typer.echo(
+        say(
             f"  {d['ratio_to_bound']:.4f} x the time-optimal bound along the straight path "
             f"({d['bound_duration']:.6g} s, open loop)"
         )
     if "free_path_bound" in d:
-        typer.echo(
-            f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s"
-        )
+        say(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
     if res.robust is not None:
         _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
-    for n in res.notes:
-        typer.echo(f"  note: {n}")
-    typer.echo("  " + res.polynomial_text().replace("\n", "\n  "))
+    for note in res.notes:
+        say(f"  note: {note}")
+    say("  " + res.polynomial_text().replace("\n", "\n  "))
+    if export:
+        say(f"  plan: {export}")
 
 
 def _print_robust(r: Any, keys: tuple[str, ...]) -> None:
-    typer.echo(
+    say(
         f"  robust: feasible on all {r.samples} sampled plants; certified epsilon = "
         f"{r.epsilon:.4g} at confidence {r.confidence:g} (P(violation probability > epsilon) "
         f"<= {1 - r.confidence:.3g}); nominal T_f = "
         + (f"{r.nominal_duration:.7g} s" if r.nominal_duration is not None else "infeasible")
     )
-    typer.echo(f"  binding sample #{r.binding_index}: {format_plant(r.binding_sample, keys)}")
+    say(f"  binding sample #{r.binding_index}: {format_plant(r.binding_sample, keys)}")
     v = r.validation
     if v is not None:
-        typer.echo(
+        say(
             f"  validation on {v['samples']} fresh plants: {v['violations']} violate, rate "
             f"{v['rate']:.4g}, {100 * v['confidence']:g} % interval "
             f"[{v['interval'][0]:.4g}, {v['interval'][1]:.4g}]"
@@ -146,7 +167,7 @@ def _print_robust(r: Any, keys: tuple[str, ...]) -> None:
         )
 
 
-def _with_progress(
+def _run_with_progress(
     sc: Any,
     trajectory: str,
     method: str | None,
@@ -155,32 +176,24 @@ def _with_progress(
     options: Any,
     robust: bool = False,
 ) -> Any:
-    """``optimize`` with a progress bar on a terminal (generations of the GA or the CMA-ES;
-    a pulsing bar for the searches without generations)."""
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
+    """The search, with a transient progress bar on stderr for the searches that report
+    generations (GA, CMA-ES) or rounds (bisection; not the robust one, which bisects the
+    brackets of its rounds)."""
+    from dualarm.cli.progress import search_progress
     from dualarm.plan.kinds import get_kind
     from dualarm.plan.optimize import optimize as run_opt
+    from dualarm.plan.search import bisect_rounds
 
     label = method or get_kind(trajectory).default_method
-    total = sc.optimizer.max_generations + 1 if label == "ga" else None
-    with Progress(
-        TextColumn(label + " {task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed} generations"),
-        TimeElapsedColumn(),
-        transient=True,
-        disable=not sys.stderr.isatty(),
-    ) as progress:
-        task = progress.add_task(f"{sc.name} {trajectory}", total=total)
-
-        def cb(stats: Any) -> None:
-            progress.update(
-                task,
-                completed=stats.generation + 1,
-                description=f"{sc.name} {trajectory} best {stats.best:.5g} s",
-            )
-
+    if label in ("ga", "cmaes"):
+        total = sc.optimizer.max_generations + 1 if label == "ga" else None
+        unit = "generations"
+    elif label == "bisect" and not robust:
+        lo, hi = sc.optimizer.duration_bounds
+        total, unit = bisect_rounds(lo, hi, 1e-6), "rounds"
+    else:
+        return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
+    with search_progress(f"{label} {sc.name} {trajectory}", unit, total) as cb:
         return run_opt(
             sc, trajectory, method, loop, seed, callback=cb, options=options, robust=robust
         )
@@ -191,7 +204,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
     from dualarm.report.figures import convergence_figure, rollout_figures
     from dualarm.sim.simulate import simulate as run_sim
 
-    ro = run_sim(sc, res.reference)
+    ro = run_sim(sc, res.reference, closed_loop=res.closed_loop)
     files = rollout_figures(
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from dualarm.cli.common import (
+    EXIT_CODES,
     DebugOpt,
     KindOpt,
     ScenarioOpt,
@@ -16,9 +17,10 @@ from dualarm.cli.common import (
     format_plant,
     guarded,
 )
+from dualarm.cli.output import say
 
 
-@app.command()
+@app.command(epilog=EXIT_CODES)
 @guarded
 def robustness(
     duration: Annotated[
@@ -80,24 +82,24 @@ def robustness(
     figures = _figures(sc, tr, mc, plots) if plots else []
     _print(mc)
     if figures:
-        typer.echo(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
     if mc.violations:
         raise typer.Exit(1)
 
 
 def _print(mc: Any) -> None:
     lo, hi = mc.interval
-    typer.echo(
+    say(
         f"{mc.scenario} {mc.trajectory} T_f = {mc.duration:g} s on {mc.samples} sampled plants "
         f"(seed {mc.seed}): {mc.violations} violate a limit, rate {mc.rate:.4g}, "
         f"{100 * mc.confidence:g} % interval [{lo:.4g}, {hi:.4g}]"
     )
     q = mc.quantiles()
     cols = ["0", "0.01", "0.05", "0.5", "1"]
-    typer.echo("  margin quantiles  " + "".join(f"{c:>11s}" for c in ["min", *cols[1:-1], "max"]))
+    say("  margin quantiles  " + "".join(f"{c:>11s}" for c in ["min", *cols[1:-1], "max"]))
     for kind, row in q.items():
-        typer.echo(f"  {kind:16s}  " + "".join(f"{row[c]:11.5f}" for c in cols))
-    typer.echo("  worst samples:")
+        say(f"  {kind:16s}  " + "".join(f"{row[c]:11.5f}" for c in cols))
+    say("  worst samples:")
     for w in mc.worst_samples():
         b = w["binding"]
         what = (
@@ -106,7 +108,7 @@ def _print(mc: Any) -> None:
             else w["reason"]
         )
         plant = format_plant(w["plant"])
-        typer.echo(f"    #{w['index']:<5d} margin {w['margin']: .5f}  {what}  [{plant}]")
+        say(f"    #{w['index']:<5d} margin {w['margin']: .5f}  {what}  [{plant}]")
 
 
 def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:

@@ -44,9 +44,8 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.constraints import rollout_margins
-from dualarm.plan.problem import is_rest_to_rest
-from dualarm.scenario import Scenario, as_array
+from dualarm.plan.problem import check_motion, is_rest_to_rest
+from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import ClosedLoop, simulate
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -281,7 +280,7 @@ def _static_check(s: np.ndarray, c: np.ndarray, tmax: np.ndarray) -> None:
 
 
 def time_optimal_bound(
-    scenario: Scenario,
+    scenario: Scenario | str,
     grid_points: int = 1000,
     check_points: int = 20001,
     *,
@@ -303,6 +302,7 @@ def time_optimal_bound(
         singular;
     DualArmError : the task is not rest-to-rest, or bad arguments.
     """
+    scenario = as_scenario(scenario)
     if not is_rest_to_rest(scenario):
         raise DualArmError(
             "the time-optimal bound needs a rest-to-rest task "
@@ -318,8 +318,7 @@ def time_optimal_bound(
     tmax, vmax = limits[3], limits[2]
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
-    if not np.any(delta):
-        raise DualArmError("the task's start and goal coincide: there is no path to time")
+    check_motion(scenario)
     s = np.linspace(0.0, 1.0, int(grid_points))
     coeffs = path_coefficients(loop, s, check_limits=True)
     _static_check(s, coeffs[2], tmax)
@@ -418,8 +417,9 @@ def closed_loop_check(
     tmax = ro.limits["torque_max"]
     if len(ro.t) == 0:
         raise DualArmError(f"the closed loop produced no sample ({ro.status})")
-    ratio = float(np.nanmax(np.abs(ro.tau) / tmax))
-    m = rollout_margins(ro)
+    ratios = np.abs(ro.tau) / tmax
+    ratio = float(np.nanmax(ratios)) if np.any(np.isfinite(ratios)) else float("nan")
+    m = ro.margins
     e = np.abs(ro.e_p)
     return {
         "max_torque_ratio": ratio,

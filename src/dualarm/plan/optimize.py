@@ -14,8 +14,9 @@ from dualarm.errors import DualArmError
 from dualarm.plan.kinds import Kind, get_kind
 from dualarm.plan.plants import PlantSet, require_uncertainty
 from dualarm.plan.polynomial import METHODS, ga_options
+from dualarm.plan.preflight import check_seed
 from dualarm.plan.result import PlanResult
-from dualarm.scenario import Scenario, load_scenario
+from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop
 
 __all__ = ["METHODS", "ga_options", "optimize"]
@@ -47,8 +48,10 @@ def optimize(
     loop : "closed" (controller in the loop; the default, and the only loop of topp, spline
         and free) or "open" (inverse dynamics of the reference; the only loop of exact)
     seed : seeds the GA and the spline's CMA-ES (the plant's noise has its own seed)
+    scenario : a :class:`Scenario`, a built-in name or a TOML path
     bounds : search interval [s]; default the scenario's optimizer.duration_bounds
-    callback : called after each GA / CMA-ES generation with its statistics
+    callback : progress: called with the statistics of each GA / CMA-ES generation, or the
+        :class:`BisectRound` of each bisection round
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
     plants : topp, spline and free only: the closed loops of plant variants to verify on (all
@@ -62,25 +65,17 @@ def optimize(
 
     Raises
     ------
-    DualArmError : unknown kind, a method or loop the kind does not have, bad bounds, robust
-        with the open loop, the exact method or a kind without a robust planner;
+    DualArmError : bad input (exit code 2), checked before any search starts: unknown kind,
+        a method or loop the kind does not have, seed, bounds (:mod:`dualarm.plan.preflight`),
+        robust with the open loop, the exact method or a kind without a robust planner;
     ScenarioError : ``robust`` on a scenario without [uncertainty] (exit code 2);
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
     """
-    sc = load_scenario(scenario) if isinstance(scenario, str) else scenario
+    sc = as_scenario(scenario)
+    seed = check_seed(seed)
     kind = get_kind(trajectory)
     method = kind.check_method(method)
-    if loop is None:
-        loop = "open" if method == "exact" else kind.loops[0]
-    if loop not in kind.loops:
-        raise DualArmError(
-            f"loop {loop!r} is not one of the {kind.name} kind's loops ({', '.join(kind.loops)})"
-        )
-    lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
-    if closed_loop is not None and closed_loop.scenario is not sc:
-        raise DualArmError("closed_loop was built for another scenario")
+    loop, lo, hi = _checked(sc, kind, method, loop, bounds, closed_loop)
     if robust:
         planner = _robust_planner(sc, kind, method, loop, plants)
     else:
@@ -93,13 +88,36 @@ def optimize(
         method,
         loop,
         seed,
-        bounds=(float(lo), float(hi)),
+        bounds=(lo, hi),
         tol=tol,
         callback=callback,
         closed_loop=closed_loop,
         plants=plants,
         options=options,
     )
+
+
+def _checked(
+    sc: Scenario,
+    kind: Kind,
+    method: str,
+    loop: str | None,
+    bounds: tuple[float, float] | None,
+    closed_loop: ClosedLoop | None,
+) -> tuple[str, float, float]:
+    """The loop (the method's or the kind's default when None) and the bounds, checked."""
+    if loop is None:
+        loop = "open" if method == "exact" else kind.loops[0]
+    if loop not in kind.loops:
+        raise DualArmError(
+            f"loop {loop!r} is not one of the {kind.name} kind's loops ({', '.join(kind.loops)})"
+        )
+    lo, hi = bounds if bounds is not None else sc.optimizer.duration_bounds
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
+    if closed_loop is not None and closed_loop.scenario is not sc:
+        raise DualArmError("closed_loop was built for another scenario")
+    return loop, float(lo), float(hi)
 
 
 def _robust_planner(

@@ -15,6 +15,7 @@ import numpy as np
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
 from dualarm.plan.plants import PlantSet
+from dualarm.plan.preflight import check_bounds
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult, check_options
 from dualarm.plan.robust import RobustProblem, Solve, robust_plan
@@ -75,6 +76,7 @@ def plan_polynomial(
         )
     lo, hi = bounds
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
+    warnings = tuple(check_bounds(problem, lo, hi, method))
     t_start = time.perf_counter()
     notes: tuple[str, ...] = ()
     history: tuple[GenerationStats, ...] = ()
@@ -87,7 +89,7 @@ def plan_polynomial(
             )
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     elif method == "bisect":
-        res = bisect(problem, (lo, hi), tol)
+        res = bisect(problem, (lo, hi), tol, callback=callback)
         ev, evaluations, notes = res.evaluation, res.evaluations, res.notes
     else:
         ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
@@ -108,7 +110,8 @@ def plan_polynomial(
         wall_time=wall,
         version=__version__,
         history=history,
-        notes=notes,
+        notes=warnings + notes,
+        closed_loop=problem.closed_loop,
     )
 
 
@@ -134,6 +137,7 @@ def plan_polynomial_robust(
     """
     check_options(options, (), trajectory)
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
+    warnings = tuple(check_bounds(problem, *bounds, method))
     t_start = time.perf_counter()
     solve = _inner_search(method, bounds, tol, seed, callback)
     search, summary = robust_plan(
@@ -156,7 +160,8 @@ def plan_polynomial_robust(
         wall_time=time.perf_counter() - t_start,
         version=__version__,
         history=search.history,
-        notes=search.notes,
+        notes=warnings + search.notes,
+        closed_loop=problem.closed_loop,
         robust=summary,
     )
 

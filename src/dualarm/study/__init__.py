@@ -12,7 +12,7 @@ from dualarm.study.outputs import (
     study_table,
     write_study,
 )
-from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, run_case
+from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, paper_duration, run_case
 from dualarm.study.robust import (
     ROBUST_KINDS,
     RobustCase,
@@ -32,6 +32,7 @@ __all__ = [
     "fast_rows",
     "fast_table",
     "markdown_table",
+    "paper_duration",
     "robust_figures",
     "robust_rows",
     "robust_table",
