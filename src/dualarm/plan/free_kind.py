@@ -91,4 +91,5 @@ def plan_free(
         time.perf_counter() - t0,
         notes=ex.notes,
         details=details,
+        closed_loop=cl,
     )

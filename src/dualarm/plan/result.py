@@ -196,9 +196,11 @@ def verified_result(
     notes: tuple[str, ...] = (),
     details: dict[str, Any] | None = None,
     history: tuple[Any, ...] = (),
+    closed_loop: ClosedLoop | None = None,
 ) -> PlanResult:
     """The result of a closed-loop-verified kind (topp, spline, free) from its final
-    ``evaluation`` (duration [s] and margins, the worst over the plants)."""
+    ``evaluation`` (duration [s] and margins, the worst over the plants); ``closed_loop`` the
+    scenario's own (its model gives the exported plan, :meth:`PlanResult.plan`)."""
     from dualarm.version import __version__
 
     m = evaluation.margins
@@ -219,6 +221,7 @@ def verified_result(
         history=history,
         notes=tuple(notes),
         details=dict(details or {}),
+        closed_loop=closed_loop,
     )
 
 

@@ -266,7 +266,8 @@ def plan_spline(
     popsize (:func:`spline_plan`)."""
     opts = check_options(options, ("control_points", "budget", "popsize"), kind)
     t0 = time.perf_counter()
-    loops = plants if plants is not None else (closed_loop or ClosedLoop(scenario))
+    own = closed_loop or (plants[0] if plants else ClosedLoop(scenario))  # the controller's model
+    loops = plants if plants is not None else own
     plan = spline_plan(
         scenario, closed_loops=loops, seed=seed, bounds=bounds, callback=callback, **opts
     )
@@ -289,5 +290,6 @@ def plan_spline(
         notes=(f"CMA-ES stopped after {plan.generations} generations ({', '.join(plan.stop)})",)
         + t.notes,
         details=plan.details(),
+        closed_loop=own,
         history=plan.history,
     )

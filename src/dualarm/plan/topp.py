@@ -226,7 +226,8 @@ def plan_topp(
     keys = ("grid", "intervals", "iterations", "safety", "window")
     opts = check_options(options, keys, kind)
     t0 = time.perf_counter()
-    loops = plants if plants is not None else (closed_loop or ClosedLoop(scenario))
+    own = closed_loop or (plants[0] if plants else ClosedLoop(scenario))  # the controller's model
+    loops = plants if plants is not None else own
     plan = topp_plan(scenario, closed_loops=loops, **opts)
     t = plan.tightened
     lo, hi = bounds
@@ -246,4 +247,5 @@ def plan_topp(
         time.perf_counter() - t0,
         notes=t.notes,
         details=plan.details(),
+        closed_loop=own,
     )
