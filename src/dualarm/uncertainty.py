@@ -10,7 +10,7 @@ it, ``confidence`` is 1 - β of the certified violation probability, ``seed`` se
 
 Samples are reproducible one by one: sample i of a stream is drawn from its own generator,
 ``SeedSequence(seed, spawn_key=(stream, i))``, so the first 10 of 300 samples are the 10 samples
-of N = 10, and the training and validation streams are independent. Every sample also draws its
+of N = 10, and the training, validation and shaping streams are independent. Every sample also draws its
 own sensor-noise seed (used when the plant is noisy): the same sample always sees the same noise.
 
 This module sits below :mod:`dualarm.scenario` (which parses the section through it) and knows
@@ -28,8 +28,9 @@ import numpy as np
 
 from dualarm.errors import ScenarioError
 
-TRAINING, VALIDATION = 0, 1
-"""Seed streams: the N plants a robust plan is made on, the M fresh plants that check it."""
+TRAINING, VALIDATION, SHAPING = 0, 1, 2
+"""Seed streams: the N plants a robust plan is made on, the M fresh plants that check it, and
+the plants a robust topp or spline learns its shape from (independent of the other two)."""
 SETTINGS = ("samples", "validation", "confidence", "seed")
 DEFAULTS: dict[str, Any] = {"samples": 200, "validation": 1000, "confidence": 0.999, "seed": 0}
 NO_DISTRIBUTION = {

@@ -66,7 +66,9 @@ RobustOpt = Annotated[
         "--robust",
         help="The shortest T_f feasible on all N plants sampled from the scenario's "
         "uncertainty set, with the certified violation probability epsilon and a "
-        "validation on M fresh plants (closed loop; cubic/quintic by bisect or ga).",
+        "validation on M fresh plants (closed loop; cubic/quintic by bisect or ga; topp "
+        "and spline: a shape learned on the hardest of an independent shaping draw, "
+        "stretched in time until it holds on all N).",
     ),
 ]
 

@@ -31,9 +31,9 @@ RobustRowsOpt = Annotated[
     bool,
     typer.Option(
         "--robust/--no-robust",
-        help="Add the robust rows: the robust plans of the chosen kinds among "
-        "(quintic) on 'uncertain' (N = 300 plants, validated on 1000; about "
-        "half a minute), or on each --scenario that has an uncertainty section.",
+        help="Add the robust rows: the robust plans of quintic and topp (those of them "
+        "in --kinds) on 'uncertain' (N = 300 plants, validated on 1000; about 30 s), or on "
+        "each --scenario that has an uncertainty section.",
     ),
 ]
 

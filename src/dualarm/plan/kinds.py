@@ -26,6 +26,11 @@ A kind with a ``robust`` planner (same arguments, ``plants`` a
 :class:`~dualarm.plan.plants.PlantSet` of training plants or None) answers
 ``optimize(..., robust=True)``: the shortest T_f feasible on all N plants sampled from the
 scenario's [uncertainty] set, with its certificate and validation (``PlanResult.robust``).
+``robust_options`` are the kind's own settings for it: topp's ṡ² spline gets 320 knot
+intervals on 2001 grid points, fine enough to learn the short torque kick of an initial grasp
+error near s = 0 (with 40 intervals the margin it learns there spans the first interval, 2.5 %
+of the path, and the robust topp on ``uncertain`` comes out 1.6 x slower); the spline learns
+from 3 shaping plants (each costs a rollout per CMA-ES candidate).
 """
 
 from __future__ import annotations
@@ -46,8 +51,9 @@ from dualarm.trajectory.polynomial import Trajectory, task_trajectory
 class Kind:
     """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
     first is the default where the method does not decide), the planner as ``module:function``,
-    ``requires``, a module that must exist for the planner to work (None: always), and
-    ``robust``, the robust planner as ``module:function`` (None: the kind has none)."""
+    ``requires``, a module that must exist for the planner to work (None: always),
+    ``robust``, the robust planner as ``module:function`` (None: the kind has none), and
+    ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
 
     name: str
     methods: tuple[str, ...]
@@ -59,6 +65,7 @@ class Kind:
     polynomial: bool = False
     label: str = ""
     robust: str | None = None
+    robust_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def default_method(self) -> str:
@@ -104,6 +111,7 @@ def _load(target: str) -> Callable[..., Any]:
 
 _POLY = "dualarm.plan.polynomial:plan_polynomial"
 _POLY_ROBUST = "dualarm.plan.polynomial:plan_polynomial_robust"
+_VERIFIED_ROBUST = "dualarm.plan.robust_kinds:plan_robust_verified"
 KINDS: dict[str, Kind] = {
     "cubic": Kind(
         "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
@@ -115,11 +123,13 @@ KINDS: dict[str, Kind] = {
     ),
     "topp": Kind(
         "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
-        "from the closed loop", "dualarm.plan.topp:plan_topp",
+        "from the closed loop", "dualarm.plan.topp:plan_topp", robust=_VERIFIED_ROBUST,
+        robust_options=(("intervals", 320), ("grid", 2001)),
     ),
     "spline": Kind(
         "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
         "closed loop", "dualarm.plan.spline:plan_spline", seeded=True,
+        robust=_VERIFIED_ROBUST, robust_options=(("shaping", 3),),
     ),
     "free": Kind(
         "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "

@@ -24,9 +24,9 @@ from dualarm.plan.constraints import Margins
 from dualarm.scenario import Scenario
 from dualarm.sim import OK, VIOLATION, ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
-from dualarm.uncertainty import TRAINING, VALIDATION, UncertaintyParams
+from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
-__all__ = ["TRAINING", "VALIDATION", "PlantMargins", "PlantSet", "plant_variants"]
+__all__ = ["SHAPING", "TRAINING", "VALIDATION", "PlantMargins", "PlantSet", "plant_variants"]
 
 
 def require_uncertainty(scenario: Scenario, what: str = "robust planning") -> UncertaintyParams:

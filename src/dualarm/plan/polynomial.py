@@ -18,7 +18,7 @@ from dualarm.plan.plants import PlantSet
 from dualarm.plan.preflight import check_bounds
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult, check_options
-from dualarm.plan.robust import RobustProblem, Solve, robust_plan
+from dualarm.plan.robust import RobustProblem, Solve, bisection_solve, robust_plan
 from dualarm.plan.search import bisect, exact
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
@@ -176,10 +176,10 @@ def _inner_search(
     """The search a robust plan runs on its active plants: bisection on the bracket it is
     given, or the GA on the whole interval ``bounds`` (MATLAB ga semantics)."""
 
+    if method == "bisect":
+        return bisection_solve(tol)
+
     def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
-        if method == "bisect":
-            res = bisect(rp, (lo, hi), tol, check_monotone=False)  # type: ignore[arg-type]
-            return res.evaluation, res.evaluations, (), res.notes
         return _run_ga(rp, bounds[0], bounds[1], seed, callback)  # type: ignore[arg-type]
 
     return solve  # type: ignore[return-value]

@@ -61,6 +61,17 @@ Solve = Callable[
 """An inner search: (problem, lo, hi) -> (best evaluation, evaluations, history, notes)."""
 
 
+def bisection_solve(tol: float) -> Solve:
+    """The inner search by bisection of the bracket it is given, to ``tol`` seconds (the
+    robust search checks monotonicity itself)."""
+
+    def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
+        res = bisect(rp, (lo, hi), tol, check_monotone=False)  # type: ignore[arg-type]
+        return res.evaluation, res.evaluations, (), res.notes
+
+    return solve  # type: ignore[return-value]
+
+
 def certified_epsilon(samples: int, confidence: float) -> float:
     """ε = 1 - (1 - confidence)^(1/N): the violation probability certified at ``confidence``."""
     if samples < 1 or not 0.0 < confidence < 1.0:

@@ -1,7 +1,7 @@
 """The robust row of ``dualarm reproduce`` and the figures of a robust plan.
 
 :func:`run_robust_case` makes the robust plan of one scenario with an ``[uncertainty]`` section
-(bisection, closed loop; N training plants, validated on M fresh ones); :func:`robust_rows`
+and one kind (closed loop; N training plants, validated on M fresh ones); :func:`robust_rows`
 renders it as a table row; :func:`robust_figures` draws the torque envelope over the training
 plants (one recorded rollout per plant) and their margin histograms. Units: s, N m.
 """
@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from dualarm.plan.constraints import CONSTRAINTS
+from dualarm.plan.kinds import get_kind
 from dualarm.plan.montecarlo import monte_carlo
 from dualarm.plan.optimize import optimize
 from dualarm.plan.plants import TRAINING
@@ -21,8 +22,10 @@ from dualarm.report.robust_figures import margin_histograms_figure, torque_envel
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop, simulate
 
-ROBUST_KINDS = ("quintic",)
-"""The kinds of reproduce's robust row (the cubic's robust plan costs about twice as much)."""
+ROBUST_KINDS = ("quintic", "topp")
+"""The kinds of reproduce's robust rows: the paper's best polynomial and the fastest kind per
+second of planning (the cubic's robust plan costs about twice the quintic's, the spline's
+about four times the topp's for a robust T_f 1.5 % shorter on ``uncertain``)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,8 +43,10 @@ class RobustCase:
 def run_robust_case(
     sc: Scenario, kind: str, *, closed_loop: ClosedLoop | None = None
 ) -> RobustCase:
-    """The robust bisection of ``sc`` (which must have an [uncertainty] section) and ``kind``."""
-    res = optimize(sc, kind, "bisect", "closed", robust=True, closed_loop=closed_loop)
+    """The robust plan of ``sc`` (which must have an [uncertainty] section) and ``kind``: the
+    bisection for cubic and quintic, the kind's own search for the others."""
+    method = "bisect" if get_kind(kind).polynomial else None
+    res = optimize(sc, kind, method, "closed", robust=True, closed_loop=closed_loop)
     return RobustCase(sc, kind, res)
 
 
