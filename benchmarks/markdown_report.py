@@ -288,11 +288,28 @@ def _kinds(ki: dict[str, Any]) -> list[str]:
     ]
 
 
+def _robust_row(rb: dict[str, Any]) -> list[Any]:
+    v = rb["validation"]
+    return [
+        rb["kind"],
+        rb["samples"],
+        _f(rb["search_wall_s"], ".2f"),
+        rb["evaluations"],
+        _f(rb["ms_per_rollout"], ".2f"),
+        _f(rb["nominal_duration_s"], ".6f"),
+        _f(rb["duration_s"], ".6f"),
+        _f(rb["epsilon"], ".4f"),
+        f"{v['violations']} / {v['samples']}",
+        f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
+        _f(rb["validation_wall_s"], ".2f"),
+    ]
+
+
 def _robust(rb: dict[str, Any]) -> list[str]:
-    """Section 6: the robust bisection on uncertain and its validation."""
+    """Section 6: the robust plans on uncertain (quintic, then the fastest kind) and their
+    validation."""
     if "search_wall_s" not in rb:
         return []
-    v = rb["validation"]
     header = [
         "kind",
         "N",
@@ -306,20 +323,10 @@ def _robust(rb: dict[str, Any]) -> list[str]:
         "rate [interval]",
         "validation wall [s]",
     ]
-    row = [
-        rb["kind"],
-        rb["samples"],
-        _f(rb["search_wall_s"], ".2f"),
-        rb["evaluations"],
-        _f(rb["ms_per_rollout"], ".2f"),
-        _f(rb["nominal_duration_s"], ".6f"),
-        _f(rb["duration_s"], ".6f"),
-        _f(rb["epsilon"], ".4f"),
-        f"{v['violations']} / {v['samples']}",
-        f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
-        _f(rb["validation_wall_s"], ".2f"),
-    ]
-    return ["## 6. Robust minimum time (uncertain)", "", *_table(header, [row])]
+    rows = [_robust_row(rb)]
+    if "search_wall_s" in rb.get("fastest", {}):
+        rows.append(_robust_row(rb["fastest"]))
+    return ["## 6. Robust minimum time (uncertain)", "", *_table(header, rows)]
 
 
 def _memory(report: dict[str, Any]) -> list[str]:

@@ -1,5 +1,7 @@
-"""Phase 5: robust minimum time on ``uncertain`` (the quintic, N sampled plants) and its
-validation on M fresh plants: wall times, rollouts, T_f, ε and the validation rate."""
+"""Phase 6: robust minimum time on ``uncertain`` (N sampled plants) and its validation on M fresh
+plants, for the quintic (robust bisection) and the fastest kind, topp (a shape learned on the
+hardest plants of an independent draw, stretched in time over the N): wall times, rollouts,
+T_f, ε and the validation rate."""
 
 from __future__ import annotations
 
@@ -11,13 +13,51 @@ from config import Config
 
 ROBUST_SAMPLES = 300  # the goal's N (full run)
 ROBUST_VALIDATION = 1000  # the goal's M (full run)
+FASTEST = "topp"
+QUICK_OPTIONS = {"shaping": 1, "intervals": 40, "grid": 1001}  # the code path, in seconds
+
+
+def robust_run(sc: Any, kind: str, m: int, options: dict[str, Any] | None = None) -> dict:
+    """One robust plan of ``kind`` on ``sc`` (its validation switched off) timed once, then its
+    validation on ``m`` fresh plants timed once."""
+    from dualarm.plan import optimize
+    from dualarm.plan.kinds import get_kind
+    from dualarm.plan.montecarlo import monte_carlo
+
+    method = "bisect" if get_kind(kind).polynomial else None
+    t = time.perf_counter()
+    res = optimize(sc, kind, method, robust=True, options=options)
+    search_s = time.perf_counter() - t
+    r = res.robust
+    t = time.perf_counter()
+    mc = monte_carlo(sc, res.reference, m)
+    validation_s = time.perf_counter() - t
+    return {
+        "scenario": sc.name,
+        "kind": kind,
+        "method": res.method,
+        "samples": r.samples,
+        "search_wall_s": search_s,
+        "rollouts": r.rollouts,
+        "candidates": r.candidates,
+        "rounds": r.rounds,
+        "evaluations": res.evaluations,  # rollouts: nominal, shaping and training plants
+        "ms_per_rollout": search_s / res.evaluations * 1e3,
+        "duration_s": res.duration,
+        "nominal_duration_s": r.nominal_duration,
+        "epsilon": r.epsilon,
+        "confidence": r.confidence,
+        "monotone": r.monotone,
+        "validation": mc.validation_dict(r.epsilon),
+        "validation_wall_s": validation_s,
+    }
 
 
 def phase_robust(cfg: Config) -> dict[str, Any]:
-    """The quintic's robust bisection on ``uncertain``, then its validation, each timed once
-    (the search is ~20 batches of N rollouts: one call is a long enough sample)."""
+    """The quintic's robust bisection on ``uncertain`` and its validation (the search is ~20
+    batches of N rollouts: one call is a long enough sample); then the same for topp, in
+    ``fastest``."""
     from dualarm.plan import optimize
-    from dualarm.plan.montecarlo import monte_carlo
     from dualarm.scenario import load_scenario
 
     n, m = (5, 10) if cfg.quick else (ROBUST_SAMPLES, ROBUST_VALIDATION)
@@ -26,29 +66,6 @@ def phase_robust(cfg: Config) -> dict[str, Any]:
     # warm-up: the same code path on 2 plants (the kernels are compiled by earlier phases)
     small = sc.replace(uncertainty=dataclasses.replace(sc.uncertainty, samples=2))
     optimize(small, "quintic", "bisect", robust=True, tol=1e-3)
-    t = time.perf_counter()
-    res = optimize(sc, "quintic", "bisect", robust=True)
-    search_s = time.perf_counter() - t
-    r = res.robust
-    t = time.perf_counter()
-    mc = monte_carlo(sc, res.reference, m)
-    validation_s = time.perf_counter() - t
-    v = mc.validation_dict(r.epsilon)
-    return {
-        "scenario": "uncertain",
-        "kind": "quintic",
-        "samples": n,
-        "search_wall_s": search_s,
-        "rollouts": r.rollouts,
-        "candidates": r.candidates,
-        "rounds": r.rounds,
-        "evaluations": res.evaluations,  # rollouts: the nominal bisection's and the plants'
-        "ms_per_rollout": search_s / res.evaluations * 1e3,
-        "duration_s": res.duration,
-        "nominal_duration_s": r.nominal_duration,
-        "epsilon": r.epsilon,
-        "confidence": r.confidence,
-        "monotone": r.monotone,
-        "validation": v,
-        "validation_wall_s": validation_s,
-    }
+    out = robust_run(sc, "quintic", m)
+    out["fastest"] = robust_run(sc, FASTEST, m, QUICK_OPTIONS if cfg.quick else None)
+    return out

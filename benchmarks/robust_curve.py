@@ -3,10 +3,11 @@
 Usage::
 
     python benchmarks/robust_curve.py [--quick] [--out DIR] [--samples 10 30 100 300 1000]
-                                      [--kinds cubic quintic] [--validation M]
+                                      [--kinds cubic quintic topp] [--validation M]
 
-For each kind and N: the robust bisection on the first N training plants of the scenario's
-[uncertainty] set (the samples are nested: the first 10 of 300 are the 10 of N = 10), the
+For each kind and N: the robust plan on the first N training plants of the scenario's
+[uncertainty] set (the samples are nested: the first 10 of 300 are the 10 of N = 10; cubic and
+quintic by bisection, topp by its shape learned on the hardest of N shaping plants), the
 certified ε at the set's confidence, and the violation rate of the answer on the same M fresh
 validation plants for every N (with its Clopper-Pearson interval). Writes
 ``DIR/robust_curve.json`` and ``DIR/robust_curve.png`` atomically. Minutes, not seconds: it is
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from dualarm.plan import optimize
+from dualarm.plan.kinds import get_kind
 from dualarm.plan.montecarlo import monte_carlo
 from dualarm.plan.plants import VALIDATION, PlantSet
 from dualarm.report.export import jsonable, write_text_atomic
@@ -33,7 +35,8 @@ from dualarm.sim import warm_up
 
 
 def curve(kind: str, samples: list[int], validation: int, scenario: str) -> dict[str, Any]:
-    """One kind: the nominal T_f and, per N, the robust T_f, ε and the validation."""
+    """One kind: the nominal T_f and, per N, the robust T_f, ε and the validation (the same M
+    fresh plants for every N)."""
     sc = load_scenario(scenario)
     fresh = PlantSet(sc, validation, stream=VALIDATION) if validation else None
     points = []
@@ -41,7 +44,7 @@ def curve(kind: str, samples: list[int], validation: int, scenario: str) -> dict
     for n in samples:
         scn = sc.replace(uncertainty=dataclasses.replace(sc.uncertainty, samples=n, validation=0))
         t = time.perf_counter()
-        res = optimize(scn, kind, "bisect", robust=True)
+        res = optimize(scn, kind, "bisect" if get_kind(kind).polynomial else None, robust=True)
         wall = time.perf_counter() - t
         r = res.robust
         nominal = r.nominal_duration
@@ -79,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="benchmarks/results", help="output folder")
     ap.add_argument("--scenario", default="uncertain", help="a scenario with [uncertainty]")
     ap.add_argument("--samples", type=int, nargs="+", default=[10, 30, 100, 300, 1000])
-    ap.add_argument("--kinds", nargs="+", default=["cubic", "quintic"])
+    ap.add_argument("--kinds", nargs="+", default=["cubic", "quintic", "topp"])
     ap.add_argument("--validation", type=int, default=1000, help="M fresh plants (0: none)")
     args = ap.parse_args(argv)
     samples, validation = ([3, 6], 20) if args.quick else (sorted(args.samples), args.validation)

@@ -13,6 +13,7 @@ TARGET_GA_S = 2.0
 TARGET_BISECT_S = 0.3
 TARGET_EXACT_S = 0.05
 TARGET_ROBUST_S = 15.0  # N = 300 robust bisection of the quintic on uncertain
+TARGET_ROBUST_GAIN = 0.20  # the robust fastest kind at least 20 % below the robust quintic
 TARGET_KIND_S = {"topp": 3.0, "spline": 60.0, "free": 20.0}  # wall time of one optimize()
 TARGET_RATIO = {"paper": 1.02, "realistic": 1.15}  # topp or spline vs the straight-path bound
 
@@ -105,25 +106,43 @@ def _planner_targets(op: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
 
 
 def _robust_targets(rb: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
-    """The robust bisection's wall time, and its validation against the certified ε."""
+    """The robust bisection's wall time, each validation against its certified ε, and the
+    robust fastest kind against the robust quintic."""
     if "search_wall_s" not in rb:
         return []
-    v = rb["validation"]
-    lo, hi = v["interval"]
-    return [
+    out = [
         _target(
             f"robust bisection, quintic on uncertain, N = {rb['samples']} plants",
             f"<= {TARGET_ROBUST_S:g} s (N = 300)",
             f"{rb['search_wall_s']:.1f} s ({rb['evaluations']} rollouts)",
             rb["search_wall_s"] <= TARGET_ROBUST_S if not cfg.quick else None,
-        ),
-        _target(
-            f"validation on {v['samples']} fresh plants consistent with ε = {rb['epsilon']:.4f}",
-            "Clopper-Pearson lower end <= ε",
-            f"{v['violations']} violations, rate {v['rate']:.4f} [{lo:.4f}, {hi:.4f}]",
-            v["consistent_with_epsilon"] if not cfg.quick else None,
-        ),
+        )
     ]
+    runs = [rb, *([rb["fastest"]] if "search_wall_s" in rb.get("fastest", {}) else [])]
+    for r in runs:
+        v = r["validation"]
+        lo, hi = v["interval"]
+        out.append(
+            _target(
+                f"{r['kind']}: validation on {v['samples']} fresh plants consistent with "
+                f"ε = {r['epsilon']:.4f}",
+                "Clopper-Pearson lower end <= ε",
+                f"{v['violations']} violations, rate {v['rate']:.4f} [{lo:.4f}, {hi:.4f}]",
+                v["consistent_with_epsilon"] if not cfg.quick else None,
+            )
+        )
+    if len(runs) == 2:
+        gain = 1.0 - runs[1]["duration_s"] / rb["duration_s"]
+        out.append(
+            _target(
+                f"robust {runs[1]['kind']} against the robust quintic on uncertain",
+                f">= {100 * TARGET_ROBUST_GAIN:g} % shorter",
+                f"{runs[1]['duration_s']:.4f} s vs {rb['duration_s']:.4f} s: "
+                f"{100 * gain:.1f} % shorter ({runs[1]['search_wall_s']:.1f} s)",
+                gain >= TARGET_ROBUST_GAIN if not cfg.quick else None,
+            )
+        )
+    return out
 
 
 def _kind_targets(ki: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:

@@ -127,8 +127,10 @@ def test_writes_json_with_every_section(quick_report):
         if r["kind"] in ("topp", "spline"):
             assert r["feasible"] and r["ratio_to_bound"] >= 1.0 - 1e-3, r
     rb = data["robust"]
-    assert rb["samples"] == 5 and rb["validation"]["samples"] == 10
-    assert rb["duration_s"] > 0 and rb["nominal_duration_s"] > 0
+    for r in (rb, rb["fastest"]):
+        assert r["samples"] == 5 and r["validation"]["samples"] == 10
+        assert r["duration_s"] > 0 and r["nominal_duration_s"] > 0
+    assert rb["kind"] == "quintic" and rb["fastest"]["kind"] == "topp"
 
 
 def test_writes_markdown_tables(quick_report):
