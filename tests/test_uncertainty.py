@@ -1,4 +1,4 @@
-"""The [uncertainty] section (DESIGN.md §11): schema, validation naming the key, and sampling.
+"""The [uncertainty] section (docs/architecture.md, "Robust planning"): schema, validation naming the key, and sampling.
 
 No simulation here: the draws are checked against their distributions (seeded, so the
 statistical tolerances below are deterministic checks, sized at >= 5 standard errors so that

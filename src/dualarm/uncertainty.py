@@ -1,4 +1,4 @@
-"""The ``[uncertainty]`` section of a scenario (DESIGN.md §11): how the plant may vary.
+"""The ``[uncertainty]`` section of a scenario (docs/architecture.md, "Robust planning"): how the plant may vary.
 
 Each plant key of ``[plant]`` that is a number or a vector may carry a distribution: uniform
 ``{ uniform = [lo, hi] }`` (for a vector: two lists, one bound per component, or two numbers
@@ -14,7 +14,7 @@ of N = 10, and the training, validation and shaping streams are independent. Eve
 own sensor-noise seed (used when the plant is noisy): the same sample always sees the same noise.
 
 This module sits below :mod:`dualarm.scenario` (which parses the section through it) and knows
-only the plant keys' metadata it is handed. Units: those of the plant keys (DESIGN.md §4).
+only the plant keys' metadata it is handed. Units: those of the plant keys (``dualarm scenario show``).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Robust minimum time over sampled plants (DESIGN.md §11).
+"""Robust minimum time over sampled plants (docs/architecture.md, "Robust planning").
 
 Two kinds of check. On stub plants whose feasibility is known in closed form (plant i feasible
 iff T >= T_i, with optional holes) the search is checked against the exact answer max_i T_i,

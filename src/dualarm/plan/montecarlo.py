@@ -109,7 +109,7 @@ class MonteCarloResult:
         return out
 
     def validation_dict(self, epsilon: float | None = None) -> dict[str, Any]:
-        """The ``validation`` object of DESIGN.md §11 (plus the confidence, the stream and,
+        """The ``validation`` object of a robust plan's JSON (plus the confidence, the stream and,
         given ε, whether the rate is above it and whether the interval is consistent with it)."""
         lo, hi = self.interval
         d: dict[str, Any] = {

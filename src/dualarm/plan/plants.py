@@ -35,8 +35,8 @@ def require_uncertainty(scenario: Scenario, what: str = "robust planning") -> Un
         raise ScenarioError(
             scenario.source or scenario.name,
             "uncertainty",
-            f"missing section: {what} needs an [uncertainty] table (DESIGN.md §11; "
-            "see the built-in scenario 'uncertain')",
+            f"missing section: {what} needs an [uncertainty] table (see the README, robust "
+            "planning, or the built-in scenario 'uncertain')",
         )
     return scenario.uncertainty
 

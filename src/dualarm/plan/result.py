@@ -21,7 +21,7 @@ from dualarm.trajectory.polynomial import Trajectory
 
 @dataclass(frozen=True, eq=False)
 class RobustSummary:
-    """What a robust plan adds (DESIGN.md §11's ``robust`` object): N, the certified ε at the
+    """What a robust plan adds (the JSON's ``robust`` object): N, the certified ε at the
     confidence and its formula, the binding sample (its plant values, index and binding
     constraint), the nominal optimum, the monotonicity check, and the fresh validation.
 
@@ -121,9 +121,9 @@ class PlanResult:
         return {"x": c[0].tolist(), "y": c[1].tolist(), "theta": c[2].tolist()}
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document of ``dualarm optimize --json`` (DESIGN.md §6, plus ``notes``, the
+        """The JSON document of ``dualarm optimize --json`` (plus ``notes``, the
         GA or CMA-ES ``history``, for kinds other than the polynomials ``details`` and, for a
-        robust plan, ``robust`` as DESIGN.md §11)."""
+        robust plan, ``robust``)."""
         d: dict[str, Any] = {
             "scenario": self.scenario,
             "trajectory": self.trajectory,

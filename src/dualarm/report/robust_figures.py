@@ -1,4 +1,4 @@
-"""Figures of robust planning (DESIGN.md §11): the torque envelope over sampled plants against
+"""Figures of robust planning (docs/architecture.md, "Robust planning"): the torque envelope over sampled plants against
 the limits, the robust T_f against the number of samples N (and the certified ε), and the
 margin histograms of a Monte Carlo. Data in, files out: the arrays come from
 :mod:`dualarm.plan.montecarlo` and :mod:`dualarm.plan.robust`; nothing is simulated here.
