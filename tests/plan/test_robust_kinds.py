@@ -79,6 +79,7 @@ def test_robust_topp_is_no_faster_than_the_nominal_topp(topp12):
     assert res.duration == pytest.approx(
         res.details["robust_stretch"] * res.details["shape_duration"], rel=1e-6
     )
+    assert res.details["ratio_to_bound"] == res.duration / res.details["bound_duration"]
 
 
 def test_robust_topp_json_certificate_and_validation(topp12):

@@ -124,6 +124,8 @@ def plan_robust_verified(
             "nominal_margins": [float(screen.worst[0][i]) for i in chosen],
         },
     }
+    if "bound_duration" in details:  # the answer's ratio, not the shape's
+        details["ratio_to_bound"] = T / details["bound_duration"]
     rollouts = nominal.evaluations + shaped.evaluations + pool.rollouts + problem.evaluations
     res = verified_result(
         sc.name,
