@@ -116,11 +116,15 @@ def test_writes_json_with_every_section(quick_report):
     assert set(data["memory"]["phases"]) == {
         "rollout",
         "batch",
+        "kernel",
         "optimize",
         "bound",
         "kinds",
         "robust",
     }
+    ke = data["kernel"]
+    assert {(r["batch"], r["threads"]) for r in ke["rows"]} >= {(1, 1), (8, 1)}
+    assert ke["calibration"]["gflops"] > 0
     kinds = {(r["scenario"], r["kind"]) for r in data["kinds"]["rows"]}
     assert kinds == {(s, k) for s in ("paper", "realistic") for k in ("topp", "spline", "free")}
     for r in data["kinds"]["rows"]:

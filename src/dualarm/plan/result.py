@@ -199,8 +199,8 @@ def verified_result(
     closed_loop: ClosedLoop | None = None,
 ) -> PlanResult:
     """The result of a closed-loop-verified kind (topp, spline, free) from its final
-    ``evaluation`` (duration [s] and margins, the worst over the plants); ``closed_loop`` the
-    scenario's own (its model gives the exported plan, :meth:`PlanResult.plan`)."""
+    ``evaluation`` (duration [s] and margins, the worst over the plants); ``closed_loop`` is the
+    nominal one (its model, the controller's, gives :meth:`PlanResult.plan`)."""
     from dualarm.version import __version__
 
     m = evaluation.margins

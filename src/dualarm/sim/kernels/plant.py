@@ -28,6 +28,7 @@ from dualarm.sim.kernels.layout import (
     GEO_SIN_GRASP,
     GEO_TURNS,
 )
+from dualarm.sim.kernels.libm import sincos
 
 # offsets into the plant's work array (at least WORK entries)
 W_BZ = 0  # (6,) B ż
@@ -38,7 +39,7 @@ W_V = 24  # (6,) H q̈ + C q̇ + G (contact wrench)
 WORK = 30
 
 
-@njit(cache=CACHE, inline="always")
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def _reduced_inertia(dyn, cd, A, w):
     """Upper triangle of M = Aᵀ H A + H_z (symmetric), column by column through H A."""
     m00 = m01 = m02 = m11 = m12 = m22 = 0.0
@@ -65,7 +66,7 @@ def _reduced_inertia(dyn, cd, A, w):
     return m00, m01, m02, m11, m12, m22
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
     """Reduced closed-chain dynamics: (Aᵀ H A + H_z) z̈ = Aᵀ (τ - F_v q̇) - Aᵀ(H B ż + C q̇ + G) - g_z.
 
@@ -105,7 +106,7 @@ def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
     return det
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, F, w):
     """F (6,) = J_B⁻ᵀ (τ - F_v q̇ - H q̈ - C q̇ - G) with q̈ = A z̈ + B ż (eq. 2)."""
     for k in range(6):
@@ -132,7 +133,7 @@ def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, 
             F[o + a] = acc
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, error_model="numpy")
 def estimate(qm, qdm, geo, zh, zdh):
     """Object state from measured joints: forward kinematics of each arm, averaged."""
     for k in range(3):
@@ -149,9 +150,9 @@ def estimate(qm, qdm, geo, zh, zdh):
         w1 = qdm[3 * i]
         w2 = w1 + qdm[3 * i + 1]
         w3 = w2 + qdm[3 * i + 2]
-        c1, s1 = math.cos(p1), math.sin(p1)
-        c2, s2 = math.cos(p2), math.sin(p2)
-        c3, s3 = math.cos(p3), math.sin(p3)
+        s1, c1 = sincos(p1)  # libm's sin and cos, bit for bit
+        s2, c2 = sincos(p2)
+        s3, c3 = sincos(p3)
         ex = bx + l1 * c1 + l2 * c2 + l3 * c3
         ey = by + l1 * s1 + l2 * s2 + l3 * s3
         vx = -(l1 * s1 * w1 + l2 * s2 * w2 + l3 * s3 * w3)
