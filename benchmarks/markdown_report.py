@@ -290,8 +290,49 @@ def _kinds(ki: dict[str, Any]) -> list[str]:
     ]
 
 
+def _robust_row(rb: dict[str, Any]) -> list[Any]:
+    v = rb["validation"]
+    return [
+        rb["kind"],
+        rb["samples"],
+        _f(rb["search_wall_s"], ".2f"),
+        rb["evaluations"],
+        _f(rb["ms_per_rollout"], ".2f"),
+        _f(rb["nominal_duration_s"], ".6f"),
+        _f(rb["duration_s"], ".6f"),
+        _f(rb["epsilon"], ".4f"),
+        f"{v['violations']} / {v['samples']}",
+        f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
+        _f(rb["validation_wall_s"], ".2f"),
+    ]
+
+
+def _robust(rb: dict[str, Any]) -> list[str]:
+    """Section 6: the robust plans on uncertain (quintic, then the fastest kind) and their
+    validation."""
+    if "search_wall_s" not in rb:
+        return []
+    header = [
+        "kind",
+        "N",
+        "search wall [s]",
+        "rollouts",
+        "ms / rollout",
+        "nominal T_f [s]",
+        "robust T_f [s]",
+        "ε",
+        "validation k / M",
+        "rate [interval]",
+        "validation wall [s]",
+    ]
+    rows = [_robust_row(rb)]
+    if "search_wall_s" in rb.get("fastest", {}):
+        rows.append(_robust_row(rb["fastest"]))
+    return ["## 6. Robust minimum time (uncertain)", "", *_table(header, rows)]
+
+
 def _memory(report: dict[str, Any]) -> list[str]:
-    """Section 5: peak RSS and load average after each phase, and for the whole run."""
+    """Section 7: peak RSS and load average after each phase, and for the whole run."""
     me = report["memory"]
     rows = [
         [
@@ -305,12 +346,12 @@ def _memory(report: dict[str, Any]) -> list[str]:
     ]
     rows.append(["whole run", _f(report["wall_s"], ".1f"), _f(me["peak_rss_mib"], ".0f"), "", ""])
     header = ["phase", "wall [s]", "peak RSS after [MiB]", "peak grew by [MiB]", "load avg after"]
-    return ["## 5. Memory (peak RSS, ru_maxrss)", "", *_table(header, rows)]
+    return ["## 7. Memory (peak RSS, ru_maxrss)", "", *_table(header, rows)]
 
 
 def _targets(report: dict[str, Any]) -> list[str]:
-    """Section 6: each target, its goal, what this run measured and whether it is met."""
-    lines = ["## 6. Targets", ""]
+    """Section 8: each target, its goal, what this run measured and whether it is met."""
+    lines = ["## 8. Targets", ""]
     if report["config"]["quick"]:
         lines += ["Quick run: sizes differ from the targets' definitions; not judged.", ""]
     met = {True: "yes", False: "**no**"}
@@ -330,6 +371,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
         *_kinds(report.get("kinds", {})),
+        *_robust(report.get("robust", {})),
         *_memory(report),
         *_targets(report),
     ]

@@ -73,6 +73,7 @@ def test_writes_json_with_every_section(quick_report):
         "optimize",
         "bound",
         "kinds",
+        "robust",
         "memory",
         "targets",
     ):
@@ -119,6 +120,7 @@ def test_writes_json_with_every_section(quick_report):
         "optimize",
         "bound",
         "kinds",
+        "robust",
     }
     ke = data["kernel"]
     assert {(r["batch"], r["threads"]) for r in ke["rows"]} >= {(1, 1), (8, 1)}
@@ -128,6 +130,11 @@ def test_writes_json_with_every_section(quick_report):
     for r in data["kinds"]["rows"]:
         if r["kind"] in ("topp", "spline"):
             assert r["feasible"] and r["ratio_to_bound"] >= 1.0 - 1e-3, r
+    rb = data["robust"]
+    for r in (rb, rb["fastest"]):
+        assert r["samples"] == 5 and r["validation"]["samples"] == 10
+        assert r["duration_s"] > 0 and r["nominal_duration_s"] > 0
+    assert rb["kind"] == "quintic" and rb["fastest"]["kind"] == "topp"
 
 
 def test_writes_markdown_tables(quick_report):
@@ -144,6 +151,7 @@ def test_writes_markdown_tables(quick_report):
         "Batch throughput",
         "optimize()",
         "Fastest kinds",
+        "Robust minimum time",
         "Memory",
         "Targets",
     ):

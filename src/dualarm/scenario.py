@@ -1,10 +1,12 @@
 """Scenarios: the robot, object, task, controller, plant and optimizer settings of one study.
 
-A scenario is a TOML file (every key: ``dualarm scenario show paper``) loaded into frozen dataclasses. Built-in
-scenarios (``paper``, ``realistic``) ship as package data and are addressed by name; any other
-argument is a path. Every mistake is a :class:`~dualarm.errors.ScenarioError` naming the file,
-the key and the reason.
+A scenario is a TOML file (every key: ``dualarm scenario show paper``) loaded into frozen
+dataclasses. Built-in scenarios (``paper``, ``realistic``, ``uncertain``) ship as package data
+and are addressed by name; any other argument is a path. Every mistake is a
+:class:`~dualarm.errors.ScenarioError` naming the file, the key and the reason. The optional
+``[uncertainty]`` section is parsed by :mod:`dualarm.uncertainty`.
 
+The typed fields and the conversion of TOML tables into them are :mod:`dualarm.schema`'s.
 Units: SI throughout (m, rad, s, kg, N, N m).
 """
 
@@ -21,86 +23,78 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError
+from dualarm.schema import convert, convert_value, plain, spec
+from dualarm.uncertainty import UncertaintyParams, parse_uncertainty
 
-BUILTIN_SCENARIOS = ("paper", "realistic")
+BUILTIN_SCENARIOS = ("paper", "realistic", "uncertain")
 GRASP_TOLERANCE = 0.01
 """How far a grasp point may lie off the object's boundary, as a fraction of its smaller side."""
 MIN_STEPS = 20
 """Fewest simulation steps the shortest candidate duration (optimizer.duration_bounds) may span."""
 
 
-def _spec(
-    kind: str, n: int = 0, *, check: str = "", default: Any = dataclasses.MISSING, choices=()
-):
-    """Field metadata: kind in {float, int, str, bool, vec}; check in {'', '>0', '>=0', 'sign'}."""
-    meta = {"kind": kind, "n": n, "check": check, "choices": tuple(choices)}
-    if default is dataclasses.MISSING:
-        return field(metadata=meta)
-    return field(default=default, metadata=meta)
-
-
 @dataclass(frozen=True)
 class ArmParams:
     """One planar 3R arm: geometry, inertia, grasp and the limits of Table 1."""
 
-    base: tuple[float, ...] = _spec("vec", 2)
-    link_lengths: tuple[float, ...] = _spec("vec", 3, check=">0")
-    link_com: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    link_masses: tuple[float, ...] = _spec("vec", 3, check=">0")
-    link_inertias: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    rotor_inertias: tuple[float, ...] = _spec("vec", 3, check=">=0")
-    elbow: int = _spec("int", check="sign")
-    grasp_point: tuple[float, ...] = _spec("vec", 2)
-    grasp_angle: float = _spec("float")
-    joint_min: tuple[float, ...] = _spec("vec", 3)
-    joint_max: tuple[float, ...] = _spec("vec", 3)
-    velocity_max: tuple[float, ...] = _spec("vec", 3, check=">0")
-    torque_max: tuple[float, ...] = _spec("vec", 3, check=">0")
+    base: tuple[float, ...] = spec("vec", 2)
+    link_lengths: tuple[float, ...] = spec("vec", 3, check=">0")
+    link_com: tuple[float, ...] = spec("vec", 3, check=">=0")
+    link_masses: tuple[float, ...] = spec("vec", 3, check=">0")
+    link_inertias: tuple[float, ...] = spec("vec", 3, check=">=0")
+    rotor_inertias: tuple[float, ...] = spec("vec", 3, check=">=0")
+    elbow: int = spec("int", check="sign")
+    grasp_point: tuple[float, ...] = spec("vec", 2)
+    grasp_angle: float = spec("float")
+    joint_min: tuple[float, ...] = spec("vec", 3)
+    joint_max: tuple[float, ...] = spec("vec", 3)
+    velocity_max: tuple[float, ...] = spec("vec", 3, check=">0")
+    torque_max: tuple[float, ...] = spec("vec", 3, check=">0")
 
 
 @dataclass(frozen=True)
 class ObjectParams:
     """The rigid carried object (eq. 3)."""
 
-    mass: float = _spec("float", check=">0")
-    inertia: float = _spec("float", check=">0")
-    size: tuple[float, ...] = _spec("vec", 2, check=">0")
+    mass: float = spec("float", check=">0")
+    inertia: float = spec("float", check=">0")
+    size: tuple[float, ...] = spec("vec", 2, check=">0")
 
 
 @dataclass(frozen=True)
 class TaskParams:
     """Start and goal object poses z = [x, y, θ] and optional boundary derivatives (eq. 15, 17)."""
 
-    start: tuple[float, ...] = _spec("vec", 3)
-    goal: tuple[float, ...] = _spec("vec", 3)
-    start_velocity: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    goal_velocity: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    start_acceleration: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    goal_acceleration: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
+    start: tuple[float, ...] = spec("vec", 3)
+    goal: tuple[float, ...] = spec("vec", 3)
+    start_velocity: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    goal_velocity: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    start_acceleration: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    goal_acceleration: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
 
 
 @dataclass(frozen=True)
 class ControllerParams:
     """Gains of the hybrid position/force controller (eq. 5, 12) and its optional squeeze."""
 
-    gamma: tuple[float, ...] = _spec("vec", 3, check=">0")
-    Ks: tuple[float, ...] = _spec("vec", 6, check=">0")
-    internal_force: tuple[float, ...] = _spec("vec", 2, check=">=0", default=(0.0, 0.0))
+    gamma: tuple[float, ...] = spec("vec", 3, check=">0")
+    Ks: tuple[float, ...] = spec("vec", 6, check=">0")
+    internal_force: tuple[float, ...] = spec("vec", 2, check=">=0", default=(0.0, 0.0))
 
 
 @dataclass(frozen=True)
 class PlantParams:
     """How the simulated robot differs from the controller's model (all default to ideal)."""
 
-    object_mass_scale: float = _spec("float", check=">0", default=1.0)
-    link_mass_scale: float = _spec("float", check=">0", default=1.0)
-    initial_error: tuple[float, ...] = _spec("vec", 3, default=(0.0, 0.0, 0.0))
-    viscous_friction: tuple[float, ...] = _spec("vec", 6, check=">=0", default=(0.0,) * 6)
-    joint_angle_noise: float = _spec("float", check=">=0", default=0.0)
-    joint_velocity_noise: float = _spec("float", check=">=0", default=0.0)
-    noise_seed: int = _spec("int", check=">=0", default=0)
-    control_period: float = _spec("float", check=">=0", default=0.0)
-    torque_saturation: bool = _spec("bool", default=False)
+    object_mass_scale: float = spec("float", check=">0", default=1.0)
+    link_mass_scale: float = spec("float", check=">0", default=1.0)
+    initial_error: tuple[float, ...] = spec("vec", 3, default=(0.0, 0.0, 0.0))
+    viscous_friction: tuple[float, ...] = spec("vec", 6, check=">=0", default=(0.0,) * 6)
+    joint_angle_noise: float = spec("float", check=">=0", default=0.0)
+    joint_velocity_noise: float = spec("float", check=">=0", default=0.0)
+    noise_seed: int = spec("int", check=">=0", default=0)
+    control_period: float = spec("float", check=">=0", default=0.0)
+    torque_saturation: bool = spec("bool", default=False)
 
     @property
     def is_ideal(self) -> bool:
@@ -116,21 +110,21 @@ class PlantParams:
 class SimulationParams:
     """Fixed-step integration settings."""
 
-    dt: float = _spec("float", check=">0", default=0.001)
+    dt: float = spec("float", check=">0", default=0.001)
 
 
 @dataclass(frozen=True)
 class OptimizerParams:
     """The paper's GA settings and the search interval for T_f."""
 
-    population_size: int = _spec("int", check=">0")
-    max_generations: int = _spec("int", check=">0")
-    elite_count: int = _spec("int", check=">=0")
-    function_tolerance: float = _spec("float", check=">=0")
-    crossover: str = _spec("str", choices=("scattered", "intermediate", "arithmetic"))
-    duration_bounds: tuple[float, ...] = _spec("vec", 2, check=">0")
-    max_stall_generations: int = _spec("int", check=">0", default=50)
-    crossover_fraction: float = _spec("float", check=">=0", default=0.8)
+    population_size: int = spec("int", check=">0")
+    max_generations: int = spec("int", check=">0")
+    elite_count: int = spec("int", check=">=0")
+    function_tolerance: float = spec("float", check=">=0")
+    crossover: str = spec("str", choices=("scattered", "intermediate", "arithmetic"))
+    duration_bounds: tuple[float, ...] = spec("vec", 2, check=">0")
+    max_stall_generations: int = spec("int", check=">0", default=50)
+    crossover_fraction: float = spec("float", check=">=0", default=0.8)
 
 
 @dataclass(frozen=True)
@@ -146,6 +140,7 @@ class Scenario:
     plant: PlantParams
     simulation: SimulationParams
     optimizer: OptimizerParams
+    uncertainty: UncertaintyParams | None = None
     source: str = field(default="", compare=False)
 
     def replace(self, **sections: Any) -> Scenario:
@@ -162,7 +157,10 @@ class Scenario:
         d = dataclasses.asdict(self)
         d.pop("source")
         d["arms"] = [dict(a) for a in d["arms"]]
-        return _plain(d)
+        d.pop("uncertainty")  # its TOML form, not the dataclass's (or nothing)
+        if self.uncertainty is not None:
+            d["uncertainty"] = self.uncertainty.to_dict()
+        return plain(d)
 
 
 _SECTIONS = {
@@ -173,81 +171,6 @@ _SECTIONS = {
     "simulation": SimulationParams,
     "optimizer": OptimizerParams,
 }
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
-
-
-def _convert(cls: type, table: Any, src: str, prefix: str) -> Any:
-    """Build dataclass ``cls`` from a TOML table, checking keys, types, lengths and ranges."""
-    if not isinstance(table, dict):
-        raise ScenarioError(src, prefix, f"must be a table, got {type(table).__name__}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    for key in table:
-        if key not in fields:
-            raise ScenarioError(
-                src, f"{prefix}.{key}", f"unknown key (known keys: {', '.join(fields)})"
-            )
-    values: dict[str, Any] = {}
-    for name, f in fields.items():
-        key = f"{prefix}.{name}"
-        if name not in table:
-            if f.default is dataclasses.MISSING:
-                raise ScenarioError(src, key, "missing key")
-            values[name] = f.default
-            continue
-        values[name] = _convert_value(table[name], f.metadata, src, key)
-    return cls(**values)
-
-
-def _convert_value(v: Any, meta: Any, src: str, key: str) -> Any:
-    kind, n, check = meta["kind"], meta["n"], meta["check"]
-    if kind == "float":
-        if not _is_number(v):
-            raise ScenarioError(src, key, f"expected a number, got {v!r}")
-        out: Any = float(v)
-        items = [out]
-    elif kind == "int":
-        if not isinstance(v, int) or isinstance(v, bool):
-            raise ScenarioError(src, key, f"expected an integer, got {v!r}")
-        out = int(v)
-        items = [out]
-    elif kind == "bool":
-        if not isinstance(v, bool):
-            raise ScenarioError(src, key, f"expected true or false, got {v!r}")
-        return v
-    elif kind == "str":
-        if not isinstance(v, str):
-            raise ScenarioError(src, key, f"expected a string, got {v!r}")
-        if meta["choices"] and v not in meta["choices"]:
-            raise ScenarioError(src, key, f"must be one of {', '.join(meta['choices'])}, got {v!r}")
-        return v
-    else:  # vec
-        if not isinstance(v, list) or not all(_is_number(x) for x in v):
-            raise ScenarioError(src, key, f"expected a list of {n} numbers, got {v!r}")
-        if len(v) != n:
-            raise ScenarioError(src, key, f"expected {n} values, got {len(v)}")
-        out = tuple(float(x) for x in v)
-        items = list(out)
-    for x in items:
-        if not math.isfinite(x):
-            raise ScenarioError(src, key, f"must be finite, got {x!r}")
-        if check == ">0" and not x > 0:
-            raise ScenarioError(src, key, f"must be > 0, got {x!r}")
-        if check == ">=0" and not x >= 0:
-            raise ScenarioError(src, key, f"must be >= 0, got {x!r}")
-        if check == "sign" and x not in (-1, 1):
-            raise ScenarioError(src, key, f"must be -1 or +1, got {x!r}")
-    return out
 
 
 def _check_cross(sc: Scenario, src: str) -> None:
@@ -313,7 +236,7 @@ def _check_steps(sc: Scenario, src: str) -> None:
 
 def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     """Validate TOML data (already parsed) and build a :class:`Scenario`."""
-    top = {"name", "gravity", "arms", *list(_SECTIONS)}
+    top = {"name", "gravity", "arms", *list(_SECTIONS), "uncertainty"}
     for key in data:
         if key not in top:
             raise ScenarioError(source, key, f"unknown key (known keys: {', '.join(sorted(top))})")
@@ -323,24 +246,29 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise ScenarioError(source, "name", f"expected a non-empty string, got {name!r}")
-    gravity = _convert_value(
+    gravity = convert_value(
         data["gravity"], {"kind": "float", "n": 0, "check": ">=0"}, source, "gravity"
     )
     arms_raw = data["arms"]
     if not isinstance(arms_raw, list) or len(arms_raw) != 2:
         got = len(arms_raw) if isinstance(arms_raw, list) else type(arms_raw).__name__
         raise ScenarioError(source, "arms", f"expected exactly 2 [[arms]] tables, got {got}")
-    arms = tuple(_convert(ArmParams, a, source, f"arms[{i}]") for i, a in enumerate(arms_raw))
-    sections = {k: _convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
+    arms = tuple(convert(ArmParams, a, source, f"arms[{i}]") for i, a in enumerate(arms_raw))
+    sections = {k: convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
     sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
     _check_cross(sc, source)
     _check_grasp(sc, source)
     _check_steps(sc, source)
+    if "uncertainty" in data:  # optional (absent: None, old files stay valid)
+        keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
+        u = parse_uncertainty(data["uncertainty"], keys, source)
+        sc = dataclasses.replace(sc, uncertainty=u)
     return sc
 
 
 def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
-    """Load a built-in scenario by name (``paper``, ``realistic``) or a TOML file by path."""
+    """Load a built-in scenario by name (``paper``, ``realistic``, ``uncertain``) or a TOML file
+    by path."""
     if isinstance(name_or_path, str) and name_or_path in BUILTIN_SCENARIOS:
         text = resources.files("dualarm").joinpath(f"scenarios/{name_or_path}.toml").read_text()
         source = name_or_path
@@ -381,6 +309,8 @@ def dumps_scenario(sc: Scenario) -> str:
         lines += ["", "[[arms]]"] + [f"{k} = {_toml(v)}" for k, v in arm.items()]
     for sec in _SECTIONS:
         lines += ["", f"[{sec}]"] + [f"{k} = {_toml(v)}" for k, v in d[sec].items()]
+    if sc.uncertainty is not None:
+        lines += ["", *sc.uncertainty.toml_lines()]
     return "\n".join(lines) + "\n"
 
 

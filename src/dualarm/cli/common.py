@@ -40,7 +40,9 @@ app.add_typer(scenario_app, name="scenario")
 ScenarioOpt = Annotated[
     str,
     typer.Option(
-        "--scenario", "-s", help="Built-in scenario name (paper, realistic) or a TOML path."
+        "--scenario",
+        "-s",
+        help="Built-in scenario name (paper, realistic, uncertain) or a TOML path.",
     ),
 ]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")]
@@ -137,3 +139,14 @@ def check_kind(kind: str, method: str | None = None) -> None:
             f"--method {method!r} is not valid for --trajectory {kind}: use one of "
             f"{', '.join(KINDS[kind].methods)}"
         )
+
+
+def format_plant(values: dict[str, Any], keys: tuple[str, ...] | None = None) -> str:
+    """Plant values as ``key = value, ...`` (only ``keys`` when given), numbers to 4-5 digits."""
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, tuple | list):
+            return "[" + ", ".join(fmt(x) for x in v) + "]"
+        return f"{v:.5g}" if isinstance(v, float) else str(v)
+
+    return ", ".join(f"{k} = {fmt(v)}" for k, v in values.items() if keys is None or k in keys)

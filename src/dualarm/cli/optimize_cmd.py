@@ -18,57 +18,88 @@ from dualarm.cli.common import (
     app,
     check_kind,
     file_tag,
+    format_plant,
     guarded,
 )
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError
+
+MethodOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--method",
+        "-m",
+        help="cubic/quintic: ga (default), bisect or exact; topp: lp; spline: cmaes; "
+        "free: ocp. Default: the kind's own.",
+    ),
+]
+LoopOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--loop",
+        help="closed (controller in the loop; default, and the only loop of topp, spline "
+        "and free) or open (inverse dynamics; the only loop of exact).",
+    ),
+]
+SeedOpt = Annotated[
+    int, typer.Option("--seed", min=0, help="Seed of the GA and of CMA-ES (an integer >= 0).")
+]
+BudgetOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--budget",
+        help="spline: candidates the CMA-ES may evaluate, one closed-loop rollout each "
+        "(default 3000).",
+    ),
+]
+PlotsOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--plots",
+        help="Write figures into DIR (with --robust also the torque envelope over the "
+        "training plants and their margin histograms).",
+    ),
+]
+RobustOpt = Annotated[
+    bool,
+    typer.Option(
+        "--robust",
+        help="The shortest T_f feasible on all N plants sampled from the scenario's "
+        "uncertainty set, with the certified violation probability epsilon and a "
+        "validation on M fresh plants (closed loop; cubic/quintic by bisect or ga; topp "
+        "and spline: a shape learned on the hardest of an independent shaping draw, "
+        "stretched in time until it holds on all N).",
+    ),
+]
 
 
 @app.command(epilog=EXIT_CODES)
 @guarded
 def optimize(
     trajectory: KindOpt = "quintic",
-    method: Annotated[
-        str | None,
-        typer.Option(
-            "--method",
-            "-m",
-            help="cubic/quintic: ga (default), bisect or exact; topp: lp; spline: cmaes; "
-            "free: ocp. Default: the kind's own.",
-        ),
-    ] = None,
-    loop: Annotated[
-        str | None,
-        typer.Option(
-            "--loop",
-            help="closed (controller in the loop; default, and the only loop of topp, spline "
-            "and free) or open (inverse dynamics; the only loop of exact).",
-        ),
-    ] = None,
-    seed: Annotated[
-        int, typer.Option("--seed", min=0, help="Seed of the GA and of CMA-ES (an integer >= 0).")
-    ] = 0,
-    budget: Annotated[
-        int | None,
-        typer.Option(
-            "--budget",
-            help="spline: candidates the CMA-ES may evaluate, one closed-loop rollout each "
-            "(default 3000).",
-        ),
-    ] = None,
+    method: MethodOpt = None,
+    loop: LoopOpt = None,
+    seed: SeedOpt = 0,
+    budget: BudgetOpt = None,
     scenario: ScenarioOpt = "paper",
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
-    plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    plots: PlotsOpt = None,
     export: ExportOpt = None,
     rate: RateOpt = None,
+    robust: RobustOpt = False,
     debug: DebugOpt = False,
 ) -> None:
     """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
-    when no duration inside optimizer.duration_bounds is feasible.
-
-    topp, spline and free are always verified on the closed loop: their answer is feasible
-    and a 1e-5 relative time stretch faster is not. Their JSON has "coefficients": null and a
-    "details" object (the kind's own description)."""
+    when no duration inside optimizer.duration_bounds is feasible. topp, spline and free are
+    always verified on the closed loop: their answer is feasible and a 1e-5 relative time
+    stretch faster is not; their JSON has "coefficients": null and a "details" object (the
+    kind's own description). With --robust the answer must hold on every one of the N plants
+    sampled from the scenario's uncertainty section (try --scenario uncertain); the JSON adds
+    "robust": epsilon = 1 - (1 - confidence)^(1/N), so that P(violation probability >
+    epsilon) <= 1 - confidence, the binding sample, and the violation count, rate and
+    Clopper-Pearson interval on M fresh plants. A scenario without an uncertainty section,
+    --method exact, --loop open or a kind without a robust planner is bad input (exit 2) with
+    --robust."""
     import numpy as np
 
     from dualarm.report.export import write_json_atomic
@@ -84,7 +115,7 @@ def optimize(
         raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
     sc = load_scenario(scenario)
-    res = _run_with_progress(sc, trajectory, method, loop, seed, options)
+    res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)
@@ -97,7 +128,8 @@ def optimize(
         _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, res.method))
     n = res.evaluations
     say(
-        f"{sc.name} {trajectory} {res.method} ({res.loop} loop): T_f = {res.duration:.7g} s  "
+        f"{sc.name} {trajectory} {res.method} ({res.loop} loop{', robust' if robust else ''}): "
+        f"T_f = {res.duration:.7g} s  "
         f"[{n} evaluation{'' if n == 1 else 's'}, {res.wall_time:.2f} s]"
     )
     if res.binding:
@@ -110,6 +142,8 @@ def optimize(
         )
     if "free_path_bound" in d:
         say(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
+    if res.robust is not None:
+        _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
     for note in res.notes:
         say(f"  note: {note}")
     say("  " + res.polynomial_text().replace("\n", "\n  "))
@@ -117,11 +151,36 @@ def optimize(
         say(f"  plan: {export}")
 
 
+def _print_robust(r: Any, keys: tuple[str, ...]) -> None:
+    say(
+        f"  robust: feasible on all {r.samples} sampled plants; certified epsilon = "
+        f"{r.epsilon:.4g} at confidence {r.confidence:g} (P(violation probability > epsilon) "
+        f"<= {1 - r.confidence:.3g}); nominal T_f = "
+        + (f"{r.nominal_duration:.7g} s" if r.nominal_duration is not None else "infeasible")
+    )
+    say(f"  binding sample #{r.binding_index}: {format_plant(r.binding_sample, keys)}")
+    v = r.validation
+    if v is not None:
+        say(
+            f"  validation on {v['samples']} fresh plants: {v['violations']} violate, rate "
+            f"{v['rate']:.4g}, {100 * v['confidence']:g} % interval "
+            f"[{v['interval'][0]:.4g}, {v['interval'][1]:.4g}]"
+            + ("  ABOVE epsilon" if v["above_epsilon"] else "")
+        )
+
+
 def _run_with_progress(
-    sc: Any, trajectory: str, method: str | None, loop: str | None, seed: int, options: Any
+    sc: Any,
+    trajectory: str,
+    method: str | None,
+    loop: str | None,
+    seed: int,
+    options: Any,
+    robust: bool = False,
 ) -> Any:
     """The search, with a transient progress bar on stderr for the searches that report
-    generations (GA, CMA-ES) or rounds (bisection)."""
+    generations (GA, CMA-ES) or rounds (bisection; not the robust one, which bisects the
+    brackets of its rounds)."""
     from dualarm.cli.progress import search_progress
     from dualarm.plan.kinds import get_kind
     from dualarm.plan.optimize import optimize as run_opt
@@ -131,13 +190,15 @@ def _run_with_progress(
     if label in ("ga", "cmaes"):
         total = sc.optimizer.max_generations + 1 if label == "ga" else None
         unit = "generations"
-    elif label == "bisect":
+    elif label == "bisect" and not robust:
         lo, hi = sc.optimizer.duration_bounds
         total, unit = bisect_rounds(lo, hi, 1e-6), "rounds"
     else:
-        return run_opt(sc, trajectory, method, loop, seed, options=options)
+        return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
     with search_progress(f"{label} {sc.name} {trajectory}", unit, total) as cb:
-        return run_opt(sc, trajectory, method, loop, seed, callback=cb, options=options)
+        return run_opt(
+            sc, trajectory, method, loop, seed, callback=cb, options=options, robust=robust
+        )
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
@@ -156,4 +217,8 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
             res.history, path, title=f"{label} convergence: {sc.name} {res.trajectory}"
         )
         files.append(str(path))
+    if res.robust is not None:
+        from dualarm.study.robust import robust_figures
+
+        files += robust_figures(sc, res, out, prefix)
     return files

@@ -16,6 +16,27 @@ from dualarm.cli.common import (
 from dualarm.cli.output import print_table, say
 from dualarm.errors import DualArmError
 
+KindsOpt = Annotated[
+    str,
+    typer.Option(
+        "--kinds",
+        "-k",
+        help="Comma-separated trajectory kinds, or 'all' (default: every kind whose planner "
+        "is installed). cubic/quintic: the paper's table; topp, spline, free: the table of "
+        "the fastest kinds. 'cubic,quintic' is the paper's study alone (spline's search "
+        "takes most of the extra minute).",
+    ),
+]
+RobustRowsOpt = Annotated[
+    bool,
+    typer.Option(
+        "--robust/--no-robust",
+        help="Add the robust rows: the robust plans of quintic and topp (those of them "
+        "in --kinds) on 'uncertain' (N = 300 plants, validated on 1000; about 30 s), or on "
+        "each --scenario that has an uncertainty section.",
+    ),
+]
+
 
 @app.command(epilog=EXIT_CODES)
 @guarded
@@ -36,17 +57,8 @@ def reproduce(
         list[str] | None,
         typer.Option("--scenario", "-s", help="Scenario(s) to run (default: paper and realistic)."),
     ] = None,
-    kinds: Annotated[
-        str,
-        typer.Option(
-            "--kinds",
-            "-k",
-            help="Comma-separated trajectory kinds, or 'all' (default: every kind whose planner "
-            "is installed). cubic/quintic: the paper's table; topp, spline, free: the table of "
-            "the fastest kinds. 'cubic,quintic' is the paper's study alone (spline's search "
-            "takes most of the extra minute).",
-        ),
-    ] = "all",
+    kinds: KindsOpt = "all",
+    robust: RobustRowsOpt = True,
     debug: DebugOpt = False,
 ) -> None:
     """The paper's study end to end: cubic and quintic, GA (closed loop, the paper's settings),
@@ -55,19 +67,26 @@ def reproduce(
     Then the fastest kinds (topp, spline, free), each closed-loop verified, in a second table
     beside the quintic, the straight-path bound and the free-path bound, with the phase plane
     and the torques of the fastest verified motion. The paper's own T_f is shown beside the
-    scenarios that model the paper's robot and task."""
+    scenarios that model the paper's robot and task. The robust rows (--no-robust leaves them
+    out): the shortest T_f feasible on every plant sampled from the uncertainty set of
+    'uncertain', its certified epsilon and its validation on fresh plants, with the torque
+    envelope and margin histograms."""
     import time
 
     from dualarm.cli.progress import spinner
     from dualarm.report.outdir import claim_output_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import warm_up
-    from dualarm.study import fast_table, study_table, write_study
+    from dualarm.study import fast_table, robust_table, study_table, write_study
     from dualarm.version import __version__
 
     chosen = _kinds(kinds)
     names = scenario or ["paper", "realistic"]
     loaded = [load_scenario(s) for s in names]  # every scenario checked before any work
+    uncertain = []
+    if robust:  # the robust rows: 'uncertain', or the given scenarios with [uncertainty]
+        pool = loaded if scenario else [load_scenario("uncertain")]
+        uncertain = [sc for sc in pool if sc.uncertainty is not None]
     with claim_output_dir(out) as target:
         t0 = time.perf_counter()
         with spinner("compiling the simulator (once per installation) ..."):
@@ -77,6 +96,7 @@ def reproduce(
             c, f = _scenario(sc, chosen, seed)
             cases += c
             fast += f
+        robust_cases = _robust_cases(uncertain, chosen)
         meta = {
             "compile_wall_time": compile_s,
             "seed": seed,
@@ -85,16 +105,33 @@ def reproduce(
             "kinds": list(chosen),
             "wall_time": time.perf_counter() - t0,
         }
-        files = write_study(cases, target.path, meta, fast)
+        files = write_study(cases, target.path, meta, fast, robust_cases)
         target.finish(files, {"command": "reproduce", "seed": seed, "scenarios": names})
     if cases:
         print_table(study_table(cases))
     if fast:
         print_table(fast_table(fast))
+    if robust_cases:
+        print_table(robust_table(robust_cases))
     say(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
         f"figures) in {meta['wall_time']:.1f} s"
     )
+
+
+def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:
+    """The robust row of each scenario (which has an [uncertainty] section) and each chosen
+    robust kind."""
+    from dualarm.cli.progress import spinner
+    from dualarm.study import ROBUST_KINDS, run_robust_case
+
+    cases = []
+    for sc in scenarios:
+        for kind in (k for k in ROBUST_KINDS if k in chosen):
+            n = sc.uncertainty.samples
+            with spinner(f"{sc.name} {kind}: robust plan on {n} plants ..."):
+                cases.append(run_robust_case(sc, kind))
+    return cases
 
 
 def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:

@@ -3,9 +3,12 @@ of the registry :mod:`dualarm.plan.kinds`."""
 
 from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
 from dualarm.plan.kinds import KINDS, Kind, get_kind
+from dualarm.plan.montecarlo import MonteCarloResult, clopper_pearson, monte_carlo
 from dualarm.plan.optimize import METHODS, optimize, reference_for
+from dualarm.plan.plants import PlantMargins, PlantSet, plant_variants
 from dualarm.plan.problem import DurationProblem, Evaluation
-from dualarm.plan.result import PlanResult
+from dualarm.plan.result import PlanResult, RobustSummary
+from dualarm.plan.robust import RobustProblem, certified_epsilon, robust_plan, robust_search
 from dualarm.plan.search import bisect, exact
 
 __all__ = [
@@ -17,11 +20,22 @@ __all__ = [
     "Evaluation",
     "Kind",
     "Margins",
+    "MonteCarloResult",
     "PlanResult",
+    "PlantMargins",
+    "PlantSet",
+    "RobustProblem",
+    "RobustSummary",
     "bisect",
+    "certified_epsilon",
+    "clopper_pearson",
     "exact",
     "get_kind",
+    "monte_carlo",
     "optimize",
+    "plant_variants",
     "reference_for",
+    "robust_plan",
+    "robust_search",
     "rollout_margins",
 ]

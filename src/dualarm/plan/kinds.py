@@ -21,6 +21,16 @@ Every planner returns a :class:`~dualarm.plan.result.PlanResult` and takes
 ``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants)``;
 ``plants`` (closed loops of plant variants sharing the controller's model) is accepted by the
 closed-loop-verified kinds topp, spline and free.
+
+A kind with a ``robust`` planner (same arguments, ``plants`` a
+:class:`~dualarm.plan.plants.PlantSet` of training plants or None) answers
+``optimize(..., robust=True)``: the shortest T_f feasible on all N plants sampled from the
+scenario's [uncertainty] set, with its certificate and validation (``PlanResult.robust``).
+``robust_options`` are the kind's own settings for it: topp's ṡ² spline gets 320 knot
+intervals on 2001 grid points, fine enough to learn the short torque kick of an initial grasp
+error near s = 0 (with 40 intervals the margin it learns there spans the first interval, 2.5 %
+of the path, and the robust topp on ``uncertain`` comes out 1.6 x slower); the spline learns
+from 3 shaping plants (each costs a rollout per CMA-ES candidate).
 """
 
 from __future__ import annotations
@@ -37,8 +47,10 @@ from dualarm.errors import DualArmError
 @dataclass(frozen=True)
 class Kind:
     """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
-    first is the default where the method does not decide), the planner as ``module:function``
-    and ``requires``, a module that must exist for the planner to work (None: always)."""
+    first is the default where the method does not decide), the planner as ``module:function``,
+    ``requires``, a module that must exist for the planner to work (None: always),
+    ``robust``, the robust planner as ``module:function`` (None: the kind has none), and
+    ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
 
     name: str
     methods: tuple[str, ...]
@@ -49,6 +61,8 @@ class Kind:
     seeded: bool = False
     polynomial: bool = False
     label: str = ""
+    robust: str | None = None
+    robust_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def default_method(self) -> str:
@@ -76,27 +90,43 @@ class Kind:
                 f"the {self.label or self.name + ' planner'} is not available (module "
                 f"{self.requires} is missing), so --trajectory {self.name} cannot run"
             )
-        module, func = self.planner.split(":")
-        return getattr(importlib.import_module(module), func)
+        return _load(self.planner)
+
+    def load_robust_planner(self) -> Callable[..., Any]:
+        """The robust planner; DualArmError (bad input) when this kind has none."""
+        if self.robust is None:
+            have = ", ".join(k for k, v in KINDS.items() if v.robust is not None)
+            raise DualArmError(f"the {self.name} kind has no robust planner (robust kinds: {have})")
+        self.load_planner()  # the kind's own modules must be there
+        return _load(self.robust)
+
+
+def _load(target: str) -> Callable[..., Any]:
+    module, func = target.split(":")
+    return getattr(importlib.import_module(module), func)
 
 
 _POLY = "dualarm.plan.polynomial:plan_polynomial"
+_POLY_ROBUST = "dualarm.plan.polynomial:plan_polynomial_robust"
+_VERIFIED_ROBUST = "dualarm.plan.robust_kinds:plan_robust_verified"
 KINDS: dict[str, Kind] = {
     "cubic": Kind(
         "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
-        loops=("closed", "open"), seeded=True, polynomial=True,
+        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
     ),
     "quintic": Kind(
         "quintic", ("ga", "bisect", "exact"), "the paper's quintic (eq. 16-17)", _POLY,
-        loops=("closed", "open"), seeded=True, polynomial=True,
+        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
     ),
     "topp": Kind(
         "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
-        "from the closed loop", "dualarm.plan.topp:plan_topp",
+        "from the closed loop", "dualarm.plan.topp:plan_topp", robust=_VERIFIED_ROBUST,
+        robust_options=(("intervals", 320), ("grid", 2001)),
     ),
     "spline": Kind(
         "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
         "closed loop", "dualarm.plan.spline:plan_spline", seeded=True,
+        robust=_VERIFIED_ROBUST, robust_options=(("shaping", 3),),
     ),
     "free": Kind(
         "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "

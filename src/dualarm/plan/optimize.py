@@ -1,5 +1,7 @@
 """``optimize``: the shortest feasible motion time T_f (eq. 18) under eq. 19, for any trajectory
-kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds`). Units: s."""
+kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds`). With ``robust``,
+the shortest T_f feasible on every plant sampled from the scenario's [uncertainty] set (the
+kind's robust planner; :mod:`dualarm.plan.robust`). Units: s."""
 
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.plan.kinds import get_kind
+from dualarm.plan.kinds import Kind, get_kind
+from dualarm.plan.plants import PlantSet, require_uncertainty
 from dualarm.plan.polynomial import METHODS, ga_options
 from dualarm.plan.preflight import check_seed
 from dualarm.plan.result import PlanResult
@@ -32,8 +35,9 @@ def optimize(
     tol: float = 1e-6,
     callback: Callable[[Any], None] | None = None,
     closed_loop: ClosedLoop | None = None,
-    plants: Sequence[ClosedLoop] | None = None,
+    plants: PlantSet | Sequence[ClosedLoop] | None = None,
     options: Mapping[str, Any] | None = None,
+    robust: bool = False,
 ) -> PlanResult:
     """Shortest feasible duration of the scenario's task with a ``trajectory`` kind.
 
@@ -53,21 +57,57 @@ def optimize(
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` when the caller already
         built it (docs/architecture.md: build it once, pass it down)
     plants : topp, spline and free only: the closed loops of plant variants to verify on (all
-        must share the controller's model and the task); default the scenario's own
+        must share the controller's model and the task); default the scenario's own. With
+        ``robust``: the training plants (a :class:`~dualarm.plan.plants.PlantSet`); default
+        the N drawn from the scenario's [uncertainty] set
     options : the kind's own settings, e.g. ``{"budget": 500}`` for spline (see each kind's
         planner in :mod:`dualarm.plan.kinds`); unknown keys are bad input
+    robust : feasible on all N plants sampled from the scenario's [uncertainty] set, certified
+        and validated (``PlanResult.robust``); closed loop only, not the exact method
 
     Raises
     ------
-    DualArmError : unknown kind, a method or loop the kind does not have, bad bounds;
+    DualArmError : bad input (exit code 2), checked before any search starts: unknown kind,
+        a method or loop the kind does not have, seed, bounds (:mod:`dualarm.plan.preflight`),
+        robust with the open loop, the exact method or a kind without a robust planner;
+    ScenarioError : ``robust`` on a scenario without [uncertainty] (exit code 2);
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
-    DualArmError : bad input (method, loop, seed, bounds; exit code 2), checked before any
-        search starts (:mod:`dualarm.plan.preflight`)
     """
     sc = as_scenario(scenario)
     seed = check_seed(seed)
     kind = get_kind(trajectory)
     method = kind.check_method(method)
+    loop, lo, hi = _checked(sc, kind, method, loop, bounds, closed_loop)
+    if robust:
+        planner = _robust_planner(sc, kind, method, loop, plants)
+    else:
+        planner = kind.load_planner()
+        if isinstance(plants, PlantSet):
+            plants = plants.closed_loops
+    return planner(
+        sc,
+        kind.name,
+        method,
+        loop,
+        seed,
+        bounds=(lo, hi),
+        tol=tol,
+        callback=callback,
+        closed_loop=closed_loop,
+        plants=plants,
+        options=options,
+    )
+
+
+def _checked(
+    sc: Scenario,
+    kind: Kind,
+    method: str,
+    loop: str | None,
+    bounds: tuple[float, float] | None,
+    closed_loop: ClosedLoop | None,
+) -> tuple[str, float, float]:
+    """The loop (the method's or the kind's default when None) and the bounds, checked."""
     if loop is None:
         loop = "open" if method == "exact" else kind.loops[0]
     if loop not in kind.loops:
@@ -79,20 +119,24 @@ def optimize(
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
     if closed_loop is not None and closed_loop.scenario is not sc:
         raise DualArmError("closed_loop was built for another scenario")
-    planner = kind.load_planner()
-    return planner(
-        sc,
-        kind.name,
-        method,
-        loop,
-        seed,
-        bounds=(float(lo), float(hi)),
-        tol=tol,
-        callback=callback,
-        closed_loop=closed_loop,
-        plants=plants,
-        options=options,
-    )
+    return loop, float(lo), float(hi)
+
+
+def _robust_planner(
+    sc: Scenario, kind: Kind, method: str, loop: str, plants: object
+) -> Callable[..., PlanResult]:
+    """The kind's robust planner, after checking that a robust plan can be made: the closed
+    loop, not the exact method, training plants as a PlantSet, an [uncertainty] section."""
+    if method == "exact" or loop != "closed":
+        raise DualArmError(
+            "robust planning runs the closed loop on sampled plants: the exact method and the "
+            "open loop use the controller's model only; use --method bisect or ga"
+        )
+    if plants is not None and not isinstance(plants, PlantSet):
+        raise DualArmError("robust planning takes its training plants as a PlantSet")
+    planner = kind.load_robust_planner()
+    require_uncertainty(sc)
+    return planner
 
 
 def reference_for(

@@ -1,6 +1,8 @@
 """Planning the paper's polynomial kinds (cubic, quintic): the shortest feasible motion time T_f
-(eq. 18) under eq. 19, by GA, bisection or the exact open-loop formula. The registry
-(:mod:`dualarm.plan.kinds`) sends ``optimize(trajectory="cubic"|"quintic")`` here. Units: s."""
+(eq. 18) under eq. 19, by GA, bisection or the exact open-loop formula; robustly, the shortest
+T_f feasible on every plant sampled from the scenario's [uncertainty] set
+(:mod:`dualarm.plan.robust`). The registry (:mod:`dualarm.plan.kinds`) sends
+``optimize(trajectory="cubic"|"quintic")`` here. Units: s."""
 
 from __future__ import annotations
 
@@ -12,9 +14,11 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.ga import GAOptions, GenerationStats, ga_minimize
+from dualarm.plan.plants import PlantSet
 from dualarm.plan.preflight import check_bounds
 from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult, check_options
+from dualarm.plan.robust import RobustProblem, Solve, bisection_solve, robust_plan
 from dualarm.plan.search import bisect, exact
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
@@ -109,6 +113,76 @@ def plan_polynomial(
         notes=warnings + notes,
         closed_loop=problem.closed_loop,
     )
+
+
+def plan_polynomial_robust(
+    sc: Scenario,
+    trajectory: str,
+    method: str,
+    loop: str,
+    seed: int,
+    *,
+    bounds: tuple[float, float],
+    tol: float = 1e-6,
+    callback: Callable[[GenerationStats], None] | None = None,
+    closed_loop: ClosedLoop | None = None,
+    plants: PlantSet | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> PlanResult:
+    """The registry's robust planner of cubic and quintic: the shortest T_f feasible on all N
+    training plants (``plants``, default the scenario's training stream) by bisection or the
+    GA on the active plants (:func:`~dualarm.plan.robust.robust_plan`), certified and
+    validated (``PlanResult.robust``). Arguments checked by
+    :func:`dualarm.plan.optimize.optimize` (closed loop, ga or bisect, [uncertainty] present).
+    """
+    check_options(options, (), trajectory)
+    problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
+    warnings = tuple(check_bounds(problem, *bounds, method))
+    t_start = time.perf_counter()
+    solve = _inner_search(method, bounds, tol, seed, callback)
+    search, summary = robust_plan(
+        problem, solve, bounds, tol=tol, exact_minimum=method == "bisect", plants=plants
+    )
+    ev = search.evaluation
+    m = ev.margins
+    return PlanResult(
+        scenario=sc.name,
+        trajectory=trajectory,
+        method=method,
+        loop=loop,
+        seed=seed if method == "ga" else None,
+        duration=ev.duration,
+        feasible=ev.feasible,
+        reference=problem.trajectory(ev.duration),
+        binding=m.binding if m.completed else None,
+        margins=m.by_kind,
+        evaluations=problem.evaluations + summary.rollouts,  # rollouts, nominal and sampled
+        wall_time=time.perf_counter() - t_start,
+        version=__version__,
+        history=search.history,
+        notes=warnings + search.notes,
+        closed_loop=problem.closed_loop,
+        robust=summary,
+    )
+
+
+def _inner_search(
+    method: str,
+    bounds: tuple[float, float],
+    tol: float,
+    seed: int,
+    callback: Callable[[GenerationStats], None] | None,
+) -> Solve:
+    """The search a robust plan runs on its active plants: bisection on the bracket it is
+    given, or the GA on the whole interval ``bounds`` (MATLAB ga semantics)."""
+
+    if method == "bisect":
+        return bisection_solve(tol)
+
+    def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
+        return _run_ga(rp, bounds[0], bounds[1], seed, callback)  # type: ignore[arg-type]
+
+    return solve  # type: ignore[return-value]
 
 
 def _run_ga(

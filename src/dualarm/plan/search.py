@@ -56,12 +56,17 @@ def bisect(
     bounds: tuple[float, float],
     tol: float = 1e-6,
     callback: Callable[[BisectRound], None] | None = None,
+    *,
+    check_monotone: bool = True,
 ) -> SearchResult:
     """Shortest feasible T_f in ``bounds`` to within ``tol`` seconds.
 
     Each round evaluates POINTS_PER_ROUND interior points of the bracket [infeasible, feasible]
     as one batch; ``callback`` gets a :class:`BisectRound` after each. Raises InfeasibleError
-    when the upper bound is infeasible.
+    when the upper bound is infeasible. ``check_monotone`` False skips the check above and
+    below the answer (a caller that checks it itself). ``problem`` is anything with
+    DurationProblem's ``evaluate``, ``evaluations``, ``kind`` and ``loop`` (the robust problem
+    over sampled plants is one).
     """
     lo, hi = float(bounds[0]), float(bounds[1])
     start = problem.evaluations
@@ -97,7 +102,9 @@ def bisect(
         done += 1
         if callback is not None:
             callback(BisectRound(done, max(total, done), lo, hi, problem.evaluations - start))
-    monotone = _check_monotone(problem, best.duration, float(bounds[1]), tol, notes)
+    monotone = True
+    if check_monotone:
+        monotone = _check_monotone(problem, best.duration, float(bounds[1]), tol, notes)
     return SearchResult(best.duration, best, problem.evaluations - start, monotone, tuple(notes))
 
 

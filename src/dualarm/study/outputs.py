@@ -1,7 +1,9 @@
 """Outputs of the paper's study (``dualarm reproduce``): the tables, summary JSON, polynomials,
 figures, from the computed :class:`~dualarm.study.paper.StudyCase` list (the paper's cubic and
-quintic) and :class:`~dualarm.study.fastest.FastCase` list (the fastest kinds: a second table,
-the phase plane and the torques of the fastest verified motion); the drawing itself is
+quintic), :class:`~dualarm.study.fastest.FastCase` list (the fastest kinds: a second table,
+the phase plane and the torques of the fastest verified motion) and
+:class:`~dualarm.study.robust.RobustCase` list (the robust rows: a table, the torque envelope
+and the margin histograms); the drawing itself is
 ``report/``'s. Every file is written atomically."""
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dualarm.report.figures import comparison_figure, convergence_figure, rollou
 from dualarm.report.phase import phase_plane_figure, torque_limits_figure
 from dualarm.study.fastest import FastCase
 from dualarm.study.paper import StudyCase, paper_duration
+from dualarm.study.robust import RobustCase, robust_figures, robust_rows
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
@@ -104,6 +107,11 @@ def fast_table(cases: list[FastCase]) -> Table:
     )
 
 
+def robust_table(cases: list[RobustCase]) -> Table:
+    """The robust rows (``reproduce``'s robust table)."""
+    return _table(robust_rows(cases), "Robust minimum time: feasible on all N sampled plants")
+
+
 def _markdown(rows: list[dict[str, str]]) -> str:
     cols = list(rows[0])
     lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
@@ -154,11 +162,14 @@ def write_study(
     out_dir: str | Path,
     meta: dict[str, Any],
     fast: list[FastCase] | None = None,
+    robust: list[RobustCase] | None = None,
 ) -> list[Path]:
     """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir
-    (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``)."""
+    (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``; the
+    robust cases' table, JSON entry ``robust`` and figures when ``robust``)."""
     out = ensure_dir(out_dir)
     fast = fast or []
+    robust = robust or []
     written: list[Path] = []
     poly = []
     for c in cases:
@@ -169,16 +180,23 @@ def write_study(
         )
     for f in fast:
         written += _fast_figures(f, out)
+    for r in robust:
+        tag = f"{r.scenario.name}_{r.kind}_"
+        written += [Path(f) for f in robust_figures(r.scenario, r.result, out, tag)]
     md = []
     if cases:
         md.append(markdown_table(cases))
         written.append(write_text_atomic(out / "polynomials.txt", "\n".join(poly)))
     if fast:
         md.append("## The fastest kinds, closed-loop verified\n\n" + _markdown(fast_rows(fast)))
+    if robust:
+        md.append("## Robust minimum time\n\n" + _markdown(robust_rows(robust)))
     written.append(write_text_atomic(out / "summary.md", "\n".join(md)))
     doc: dict[str, Any] = {**meta, "cases": [c.summary() for c in cases]}
     if fast:
         doc["fastest"] = [f.summary() for f in fast]
+    if robust:
+        doc["robust"] = [r.summary() for r in robust]
     written.append(write_json_atomic(out / "summary.json", doc))
     return written
 
