@@ -260,9 +260,24 @@ def free_path_trajectory(
     if warm_start is not None and warm_start.solution is not None:
         warm = (warm_start.time_solution or warm_start.solution, warm_start.solution)
     run = _backoff_loop(problem, tmax, warm, smooth, int(check_points), int(backoffs))
+    traj = run.solution.trajectory("free")
+    info = _info(problem, run, traj, tmax, build, smooth, int(check_points), t_start)
+    return traj, info
+
+
+def _info(
+    problem: FreePathProblem,
+    run: _Run,
+    traj: Trajectory,
+    tmax: np.ndarray,
+    build: float,
+    smooth: bool,
+    check_points: int,
+    t_start: float,
+) -> FreePathInfo:
+    """The report of one :func:`free_path_trajectory` call."""
     first, sol, chk = run.first, run.solution, run.check
-    traj = sol.trajectory("free")
-    info = FreePathInfo(
+    return FreePathInfo(
         duration=traj.duration,
         optimum=first.duration,
         intervals=problem.intervals,
@@ -278,7 +293,7 @@ def free_path_trajectory(
         max_velocity_ratio=chk["velocity"],
         min_joint_margin=chk["joint_margin"],
         min_sin_elbow=chk["sin_elbow"],
-        check_points=int(check_points),
+        check_points=check_points,
         torque_scale=run.scale,
         backoffs=run.backoffs,
         torque_max=tmax,
@@ -288,7 +303,6 @@ def free_path_trajectory(
         time_solution=first,
         sin_margin=problem.sin_margin,
     )
-    return traj, info
 
 
 def _problem_for(
