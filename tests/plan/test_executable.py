@@ -86,6 +86,43 @@ def test_make_executable_learns_margins_on_a_mismatched_plant(realistic):
     assert ex.to_dict()["plans"] and ex.plants == 1
 
 
+def test_limits_the_planner_refuses_are_moved_back_towards_the_last_that_planned(realistic):
+    """A planner that finds no motion below 27 N m (as the free-path OCP does below a heavier
+    plant's static torque): the learned shrink is halved back until it plans, and the answer
+    is still the closed loop's (feasible, 1 % faster not)."""
+    loop = ClosedLoop(realistic)
+    lp = _lp_planner(realistic, loop)
+    asked = []
+
+    def planner(tm):
+        asked.append(tm.copy())
+        if np.any(tm < 27.0):
+            raise InfeasibleError("no motion under these limits")
+        return lp(tm)
+
+    ex = make_executable(planner, loop, kind="lp")
+    refused = [h for h in ex.history if h["duration"] is None]
+    assert refused and all(min(h["torque_limits"]) < 27.0 for h in refused)
+    k = next(i for i, a in enumerate(asked) if np.any(a < 27.0))  # the first refusal
+    planned = asked[k - 1]  # the limits of the plan before it
+    np.testing.assert_allclose(asked[k + 1], 0.5 * (asked[k] + planned), rtol=1e-12)
+    assert ex.evaluation.feasible
+    ro = simulate(realistic, ex.trajectory, closed_loop=loop)
+    assert rollout_margins(ro).feasible
+    faster = simulate(
+        realistic, time_scaled(ex.trajectory, 0.99 * ex.evaluation.duration), closed_loop=loop
+    )
+    assert not rollout_margins(faster).feasible
+
+
+def test_the_first_plan_failing_is_the_answer(paper):
+    def planner(tm):
+        raise InfeasibleError("gravity alone exceeds a limit")
+
+    with pytest.raises(InfeasibleError, match="gravity"):
+        make_executable(planner, ClosedLoop(paper), kind="lp")
+
+
 def test_several_plants_take_the_worst(paper):
     """Two plants (the model itself and a 30 % heavier object): the answer holds on both and
     is no faster than on the harder plant alone."""

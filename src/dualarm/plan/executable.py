@@ -264,7 +264,9 @@ def make_executable(
     |τ_j| of the closed loop over the plants when executing the last plan: the feedback the
     closed loop adds beyond the plan's own limit is taken off the nominal limit. After
     ``iterations`` re-plans (fewer when the limits settle to 1e-4 of τmax) the last plan is
-    tightened by the time-stretch bisection (:func:`tighten`).
+    tightened by the time-stretch bisection (:func:`tighten`). Limits under which the planner
+    finds no motion (InfeasibleError after the first plan) are moved back halfway towards the
+    last limits that planned.
     """
     loops = as_closed_loops(closed_loops)
     tmax = loops[0].model.limits[3].copy()
@@ -272,8 +274,19 @@ def make_executable(
     history: list[dict[str, Any]] = []
     evaluations = 0
     tr = None
+    planned = limits  # the last limits the planner found a motion under
     for it in range(int(iterations) + 1):
-        tr = plan(limits.copy())
+        try:
+            candidate = plan(limits.copy())
+        except InfeasibleError:
+            if tr is None:
+                raise
+            # the shrunk limits leave no motion (e.g. below the static torque of a heavier
+            # plant): step back halfway towards the last limits that planned
+            history.append({"torque_limits": limits.tolist(), "duration": None})
+            limits = 0.5 * (limits + planned)
+            continue
+        tr, planned = candidate, limits
         runs = feedback_runs(tr, loops)
         evaluations += len(loops)
         peak = peak_ratio(runs, tmax) * tmax
