@@ -59,8 +59,8 @@ def robustness(
     import dataclasses
 
     from dualarm.errors import DualArmError
-    from dualarm.plan.optimize import reference_for
     from dualarm.plan.montecarlo import monte_carlo
+    from dualarm.plan.optimize import reference_for
     from dualarm.plan.plants import require_uncertainty
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
