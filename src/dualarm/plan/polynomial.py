@@ -94,25 +94,7 @@ def plan_polynomial(
     else:
         ev, evaluations, history, notes = _run_ga(problem, lo, hi, seed, callback)
     wall = time.perf_counter() - t_start
-    m = ev.margins
-    return PlanResult(
-        scenario=sc.name,
-        trajectory=trajectory,
-        method=method,
-        loop=loop,
-        seed=seed if method == "ga" else None,
-        duration=ev.duration,
-        feasible=ev.feasible,
-        reference=problem.trajectory(ev.duration),
-        binding=m.binding if m.completed else None,
-        margins=m.by_kind,
-        evaluations=evaluations,
-        wall_time=wall,
-        version=__version__,
-        history=history,
-        notes=warnings + notes,
-        closed_loop=problem.closed_loop,
-    )
+    return _result(problem, method, seed, ev, evaluations, wall, history, warnings + notes)
 
 
 def plan_polynomial_robust(
@@ -143,25 +125,15 @@ def plan_polynomial_robust(
     search, summary = robust_plan(
         problem, solve, bounds, tol=tol, exact_minimum=method == "bisect", plants=plants
     )
-    ev = search.evaluation
-    m = ev.margins
-    return PlanResult(
-        scenario=sc.name,
-        trajectory=trajectory,
-        method=method,
-        loop=loop,
-        seed=seed if method == "ga" else None,
-        duration=ev.duration,
-        feasible=ev.feasible,
-        reference=problem.trajectory(ev.duration),
-        binding=m.binding if m.completed else None,
-        margins=m.by_kind,
-        evaluations=problem.evaluations + summary.rollouts,  # rollouts, nominal and sampled
-        wall_time=time.perf_counter() - t_start,
-        version=__version__,
-        history=search.history,
-        notes=warnings + search.notes,
-        closed_loop=problem.closed_loop,
+    return _result(
+        problem,
+        method,
+        seed,
+        search.evaluation,
+        problem.evaluations + summary.rollouts,  # rollouts, nominal and sampled
+        time.perf_counter() - t_start,
+        search.history,
+        warnings + search.notes,
         robust=summary,
     )
 
@@ -220,3 +192,38 @@ def _run_ga(
     ev = cache.get(best) or problem.evaluate([best])[0]
     notes = (f"GA stopped after {res.generations} generations ({res.stop_reason})",)
     return ev, res.evaluations, res.history, notes
+
+
+def _result(
+    problem: DurationProblem,
+    method: str,
+    seed: int,
+    ev: Evaluation,
+    evaluations: int,
+    wall_time: float,
+    history: tuple[Any, ...],
+    notes: tuple[str, ...],
+    robust: Any = None,
+) -> PlanResult:
+    """The PlanResult of a polynomial's search that ended at ``ev`` (its duration [s] and
+    margins); ``robust`` the certificate of a robust search."""
+    m = ev.margins
+    return PlanResult(
+        scenario=problem.scenario.name,
+        trajectory=problem.kind,
+        method=method,
+        loop=problem.loop,
+        seed=seed if method == "ga" else None,
+        duration=ev.duration,
+        feasible=ev.feasible,
+        reference=problem.trajectory(ev.duration),
+        binding=m.binding if m.completed else None,
+        margins=m.by_kind,
+        evaluations=evaluations,
+        wall_time=wall_time,
+        version=__version__,
+        history=history,
+        notes=notes,
+        closed_loop=problem.closed_loop,
+        robust=robust,
+    )
