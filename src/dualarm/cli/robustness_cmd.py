@@ -112,34 +112,18 @@ def _print(mc: Any) -> None:
 
 
 def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
-    from dualarm.plan.constraints import CONSTRAINTS
     from dualarm.report.export import ensure_dir
-    from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
-    from dualarm.sim import ClosedLoop, simulate
+    from dualarm.study.robust import envelope_figures
 
     ensure_dir(out)
-    loop = ClosedLoop(sc)
-    ro = simulate(sc, tr, closed_loop=loop)
-    env = mc.envelope
-    tag = f"{sc.name}_{mc.trajectory}"
-    title = f"{sc.name} {mc.trajectory}, $T_f$ = {mc.duration:.4g} s"
-    n = min(len(ro.t), len(env["t"]))
-    files = [
-        torque_envelope_figure(
-            env["t"][:n],
-            env["tau_lo"][:n],
-            env["tau_hi"][:n],
-            loop.model.limits[3],
-            out / f"{tag}_torque_envelope.png",
-            nominal=ro.tau[:n],
-            samples=mc.samples,
-            title=f"{title}: controller torque over {mc.samples} sampled plants",
-        ),
-        margin_histograms_figure(
-            mc.by_kind,
-            CONSTRAINTS,
-            out / f"{tag}_margin_histograms.png",
-            title=f"{title}: smallest margin of each of {mc.samples} sampled plants",
-        ),
-    ]
-    return files
+    return envelope_figures(
+        sc,
+        tr,
+        mc.envelope,
+        mc.by_kind,
+        mc.samples,
+        out,
+        f"{sc.name}_{mc.trajectory}_",
+        f"{sc.name} {mc.trajectory}, $T_f$ = {mc.duration:.4g} s",
+        plants=f"{mc.samples} sampled plants",
+    )

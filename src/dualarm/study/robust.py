@@ -21,6 +21,7 @@ from dualarm.plan.result import PlanResult
 from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop, simulate
+from dualarm.trajectory.polynomial import Trajectory
 
 ROBUST_KINDS = ("quintic", "topp")
 """The kinds of reproduce's robust rows: the paper's best polynomial and the fastest kind per
@@ -88,28 +89,54 @@ def robust_figures(sc: Scenario, res: PlanResult, out: Path, prefix: str = "") -
     r = res.robust
     if r is None:
         return []
-    loop = ClosedLoop(sc)
-    nominal = simulate(sc, res.reference, closed_loop=loop)
     mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
-    env = mc.envelope
-    assert env is not None
-    n = min(len(env["t"]), len(nominal.t))
     title = f"{sc.name} {res.trajectory}, robust $T_f$ = {res.duration:.5g} s"
+    return envelope_figures(
+        sc,
+        res.reference,
+        mc.envelope,
+        r.training_margins,
+        r.samples,
+        out,
+        f"{prefix}robust_",
+        title,
+        plants=f"the {r.samples} training plants",
+    )
+
+
+def envelope_figures(
+    sc: Scenario,
+    reference: Trajectory,
+    envelope: dict[str, Any],
+    margins_by_kind: Any,
+    samples: int,
+    out: Path,
+    prefix: str,
+    title: str,
+    plants: str,
+) -> list[str]:
+    """The controller's torque envelope over sampled plants (``envelope`` of a Monte Carlo)
+    against the limits, with the nominal plant's torque, and the histograms of the plants'
+    smallest margins; files ``{prefix}torque_envelope.png`` and
+    ``{prefix}margin_histograms.png`` in ``out``; returns the paths written."""
+    loop = ClosedLoop(sc)
+    nominal = simulate(sc, reference, closed_loop=loop)
+    n = min(len(envelope["t"]), len(nominal.t))
     return [
         torque_envelope_figure(
-            env["t"][:n],
-            env["tau_lo"][:n],
-            env["tau_hi"][:n],
+            envelope["t"][:n],
+            envelope["tau_lo"][:n],
+            envelope["tau_hi"][:n],
             loop.model.limits[3],
-            out / f"{prefix}robust_torque_envelope.png",
+            out / f"{prefix}torque_envelope.png",
             nominal=nominal.tau[:n],
-            samples=r.samples,
-            title=f"{title}: controller torque over the {r.samples} training plants",
+            samples=samples,
+            title=f"{title}: controller torque over {plants}",
         ),
         margin_histograms_figure(
-            r.training_margins,
+            margins_by_kind,
             CONSTRAINTS,
-            out / f"{prefix}robust_margin_histograms.png",
-            title=f"{title}: smallest margins of the {r.samples} training plants",
+            out / f"{prefix}margin_histograms.png",
+            title=f"{title}: smallest margins of {plants}",
         ),
     ]
