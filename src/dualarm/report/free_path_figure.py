@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib import colormaps
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
@@ -27,6 +26,7 @@ from dualarm.report.scene import (
     draw_bases,
     new_scene,
     object_size,
+    plane_axes,
 )
 from dualarm.report.style import PathLike
 
@@ -58,20 +58,7 @@ def _limits(system: DualArmSystem, pts: list[np.ndarray], pad: float = 0.06) -> 
 
 
 def _figure(limits: tuple, width: float) -> tuple[Figure, Axes]:
-    x0, x1, y0, y1 = limits
-    left, right, bottom, top = 0.75, 0.25, 1.05, 0.5
-    ax_w = width - left - right
-    ax_h = ax_w * (y1 - y0) / (x1 - x0)
-    height = ax_h + bottom + top
-    fig = Figure(figsize=(width, height))
-    FigureCanvasAgg(fig)
-    ax = fig.add_axes((left / width, bottom / height, ax_w / width, ax_h / height))
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.25)
+    fig, ax, _, _ = plane_axes(limits, width, margins=(0.75, 0.25, 1.05, 0.5))
     return fig, ax
 
 

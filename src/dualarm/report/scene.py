@@ -228,18 +228,19 @@ def scene_limits(
     return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
-def scene_figure(
-    system: DualArmSystem, rollout: Rollout, width: float, colorbar: bool = False
-) -> tuple[Figure, Axes, Axes | None]:
-    """Figure with one equal-aspect axes whose fixed limits cover the whole motion.
-
-    Margins are fixed in inches (no layout engine, so that animation frames draw once each):
-    title above, x label and legend below, optional colour bar on the right.
-    """
-    x0, x1, y0, y1 = scene_limits(system, rollout)
-    left, right, bottom, top = 0.75, 0.25, 1.0, 0.45
-    cb_w = 0.95 if colorbar else 0.0
-    ax_w = width - left - right - cb_w
+def plane_axes(
+    limits: tuple[float, float, float, float],
+    width: float,
+    margins: tuple[float, float, float, float] = (0.75, 0.25, 1.0, 0.45),
+    right_extra: float = 0.0,
+) -> tuple[Figure, Axes, float, float]:
+    """A figure ``width`` inches wide with one equal-aspect x-y axes [m] over ``limits``
+    (x0, x1, y0, y1), its margins (left, right, bottom, top) fixed in inches (no layout engine,
+    so that animation frames draw once each), ``right_extra`` inches kept free on the right;
+    returns the figure, the axes, the axes' width and the figure's height [in]."""
+    x0, x1, y0, y1 = limits
+    left, right, bottom, top = margins
+    ax_w = width - left - right - right_extra
     ax_h = ax_w * (y1 - y0) / (x1 - x0)
     height = ax_h + bottom + top
     fig = Figure(figsize=(width, height))
@@ -251,8 +252,21 @@ def scene_figure(
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.25)
+    return fig, ax, ax_w, height
+
+
+def scene_figure(
+    system: DualArmSystem, rollout: Rollout, width: float, colorbar: bool = False
+) -> tuple[Figure, Axes, Axes | None]:
+    """Figure with one equal-aspect axes whose fixed limits cover the whole motion: title
+    above, x label and legend below, optional colour bar on the right (:func:`plane_axes`)."""
+    left, bottom = 0.75, 1.0
+    fig, ax, ax_w, height = plane_axes(
+        scene_limits(system, rollout), width, right_extra=0.95 if colorbar else 0.0
+    )
     cax = None
     if colorbar:
+        ax_h = height - bottom - 0.45
         cax = fig.add_axes(
             ((left + ax_w + 0.2) / width, bottom / height, 0.15 / width, ax_h / height)
         )
