@@ -315,3 +315,13 @@ def make_executable(
         tuple(history),
         len(loops),
     )
+
+
+def check_within_bounds(label: str, duration: float, bounds: tuple[float, float]) -> None:
+    """InfeasibleError when a verified kind's answer ``duration`` [s] lies outside the search
+    interval ``bounds`` [s] (``label`` names the answer in the message)."""
+    lo, hi = bounds
+    if not (lo <= duration <= hi):
+        raise InfeasibleError(
+            f"the {label} optimum {duration:.6g} s lies outside the bounds [{lo:g}, {hi:g}] s"
+        )

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.executable import make_executable
+from dualarm.errors import DualArmError
+from dualarm.plan.executable import check_within_bounds, make_executable
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
@@ -84,12 +84,7 @@ def plan_free(
         return tr
 
     ex = make_executable(plan, plants if plants is not None else cl, kind=kind)
-    lo, hi = bounds
-    if not (lo <= ex.evaluation.duration <= hi):
-        raise InfeasibleError(
-            f"the free-path optimum {ex.evaluation.duration:.6g} s lies outside the bounds "
-            f"[{lo:g}, {hi:g}] s"
-        )
+    check_within_bounds("free-path", ex.evaluation.duration, bounds)
     details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": _info_dict(infos[-1])}
     return verified_result(
         scenario.name,

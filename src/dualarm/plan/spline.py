@@ -33,7 +33,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.bound import TimeOptimalBound, time_optimal_bound
-from dualarm.plan.executable import Tightened, as_closed_loops, tighten
+from dualarm.plan.executable import Tightened, as_closed_loops, check_within_bounds, tighten
 from dualarm.plan.ga import GenerationStats
 from dualarm.plan.problem import is_rest_to_rest
 from dualarm.plan.result import PlanResult, check_options, verified_result
@@ -271,12 +271,7 @@ def plan_spline(
         scenario, closed_loops=loops, seed=seed, bounds=bounds, callback=callback, **opts
     )
     t = plan.tightened
-    lo, hi = bounds
-    if not (lo <= t.evaluation.duration <= hi):
-        raise InfeasibleError(
-            f"the spline optimum {t.evaluation.duration:.6g} s lies outside the bounds "
-            f"[{lo:g}, {hi:g}] s"
-        )
+    check_within_bounds("spline", t.evaluation.duration, bounds)
     return verified_result(
         scenario.name,
         kind,

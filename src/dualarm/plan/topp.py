@@ -34,12 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.errors import DualArmError
 from dualarm.plan.bound import time_optimal_bound
 from dualarm.plan.executable import (
     FeedbackRun,
     Tightened,
     as_closed_loops,
+    check_within_bounds,
     feedback_runs,
     peak_ratio,
     tighten,
@@ -229,12 +230,7 @@ def plan_topp(
     loops = plants if plants is not None else (closed_loop or ClosedLoop(scenario))
     plan = topp_plan(scenario, closed_loops=loops, **opts)
     t = plan.tightened
-    lo, hi = bounds
-    if not (lo <= t.evaluation.duration <= hi):
-        raise InfeasibleError(
-            f"the topp optimum {t.evaluation.duration:.6g} s lies outside the bounds "
-            f"[{lo:g}, {hi:g}] s"
-        )
+    check_within_bounds("topp", t.evaluation.duration, bounds)
     return verified_result(
         scenario.name,
         kind,
