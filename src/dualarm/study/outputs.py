@@ -13,6 +13,7 @@ from typing import Any
 
 from rich.table import Table
 
+from dualarm.plan.constraints import Binding
 from dualarm.plan.kinds import METHOD_LABELS
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
@@ -42,14 +43,19 @@ def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
                 else "-",
                 "closed vs open": f"{100 * c.open_closed_gap:+.2f} %",
                 "open plan run closed: peak torque / limit": f"{100 * c.open_plan_peak_torque:.1f} %",
-                "binding (closed)": (
-                    f"τ arm {b.arm} joint {b.joint} at {b.time:.3f} s"
-                    if b and b.kind == "torque"
-                    else (b.describe() if b else "-")
-                ),
+                "binding (closed)": _binding_text(b),
             }
         )
     return rows
+
+
+def _binding_text(b: Binding | None) -> str:
+    """A table cell for the binding constraint: short for a torque, described otherwise."""
+    if b is None:
+        return "-"
+    if b.kind == "torque":
+        return f"τ arm {b.arm} joint {b.joint} at {b.time:.3f} s"
+    return b.describe()
 
 
 def _paper_tf(case: StudyCase) -> str:
@@ -77,11 +83,7 @@ def fast_rows(cases: list[FastCase]) -> list[dict[str, str]]:
                     "straight-path bound [s]": f"{Tb:.5f}",
                     "free-path bound [s]": "-" if free is None else f"{free:.5f}",
                     "wall [s]": f"{r.wall_time:.2f}",
-                    "binding (closed)": (
-                        f"τ arm {b.arm} joint {b.joint} at {b.time:.3f} s"
-                        if b and b.kind == "torque"
-                        else (b.describe() if b else "-")
-                    ),
+                    "binding (closed)": _binding_text(b),
                 }
             )
     return rows
