@@ -249,7 +249,10 @@ def robust_search(
         active = sorted(in_active | set(new[:ADD_PER_ROUND]))
         if exact_minimum:
             lo = T
-    monotone = _ladder_notes(at, ladder, notes)
+    # every plant at every duration of the fine ladder above the answer
+    monotone = _monotone(
+        at, ladder[1:], notes, first=1, most=10, fmt=".8g", where=", above the answer,"
+    )
     hardest = at.plants[np.argsort(at.worst[0], kind="stable")[:SCAN_PLANTS]]
     monotone &= _coarse_scan(rp, T, bounds[1], [int(i) for i in hardest], notes)
     binding = int(at.plants[int(np.argmin(at.worst[0]))])
@@ -288,16 +291,27 @@ def _short(v: Any) -> str:
     return f"{v:.5g}" if isinstance(v, float) else str(v)
 
 
-def _ladder_notes(at: PlantMargins, ladder: list[float], notes: list[str]) -> bool:
-    """True when every plant is feasible at every duration of the fine ladder."""
+def _monotone(
+    pm: PlantMargins,
+    durations: list[float],
+    notes: list[str],
+    *,
+    first: int = 0,
+    most: int | None = None,
+    fmt: str = ".6g",
+    where: str = " (coarse scan)",
+) -> bool:
+    """True when every plant of ``pm`` is feasible at each of ``durations`` (candidates
+    ``first``, ``first + 1``, ... of ``pm``); a note naming the infeasible plants (at most
+    ``most``) for each duration where some are not."""
     ok = True
-    for c in range(1, len(ladder)):
-        bad = at.plants[~at.feasible[c]]
+    for c, d in enumerate(durations, start=first):
+        bad = pm.plants[~pm.feasible[c]]
         if bad.size:
             ok = False
             notes.append(
-                f"feasibility is not monotone: at {ladder[c]:.8g} s, above the answer, "
-                f"plant(s) {', '.join(str(int(i)) for i in bad[:10])} are infeasible"
+                f"feasibility is not monotone: at {d:{fmt}} s{where} plant(s) "
+                f"{', '.join(str(int(i)) for i in bad[:most])} are infeasible"
             )
     return ok
 
@@ -311,16 +325,7 @@ def _coarse_scan(
     scan = [T * (1 + 1e-2), *(T + k * (upper - T) for k in COARSE_SCAN)]
     pm = rp.evaluate_plants(scan, plants)
     rp.evaluations += len(scan)
-    ok = True
-    for c, d in enumerate(scan):
-        bad = pm.plants[~pm.feasible[c]]
-        if bad.size:
-            ok = False
-            notes.append(
-                f"feasibility is not monotone: at {d:.6g} s (coarse scan) plant(s) "
-                f"{', '.join(str(int(i)) for i in bad)} are infeasible"
-            )
-    return ok
+    return _monotone(pm, scan, notes)
 
 
 def robust_plan(
