@@ -27,6 +27,7 @@ from dualarm.schema import convert, convert_value, plain, spec
 from dualarm.uncertainty import UncertaintyParams, parse_uncertainty
 
 BUILTIN_SCENARIOS = ("paper", "realistic", "uncertain")
+LOAD_DISTRIBUTIONS = ("min_norm", "optimal")
 GRASP_TOLERANCE = 0.01
 """How far a grasp point may lie off the object's boundary, as a fraction of its smaller side."""
 MIN_STEPS = 20
@@ -80,6 +81,32 @@ class ControllerParams:
     gamma: tuple[float, ...] = spec("vec", 3, check=">0")
     Ks: tuple[float, ...] = spec("vec", 6, check=">0")
     internal_force: tuple[float, ...] = spec("vec", 2, check=">=0", default=(0.0, 0.0))
+    load_distribution: str = spec("str", choices=LOAD_DISTRIBUTIONS, default="min_norm")
+    """``min_norm``: the paper's F^d = E⁺ F_z^d (eq. 8); ``optimal``: plus a planned internal
+    wrench in null(E) that minimises the largest torque ratio (DESIGN §13)."""
+
+
+@dataclass(frozen=True)
+class GraspParams:
+    """Limits on each arm's contact wrench in its contact frame (DESIGN §13); None: no limit.
+
+    normal_force [f_min, f_max] [N] (f > 0 pushes into the object), friction μ (|t| <= μ f),
+    moment_max [N m] (|m| <= moment_max).
+    """
+
+    normal_force: tuple[float, float] | None = None
+    friction: float | None = None
+    moment_max: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: plain(v) for k, v in dataclasses.asdict(self).items() if v is not None}
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(f_min, f_max, μ, m_max), ±inf where a limit is absent."""
+        lo, hi = self.normal_force if self.normal_force is not None else (-math.inf, math.inf)
+        mu = math.inf if self.friction is None else self.friction
+        mmax = math.inf if self.moment_max is None else self.moment_max
+        return lo, hi, mu, mmax
 
 
 @dataclass(frozen=True)
@@ -141,6 +168,7 @@ class Scenario:
     simulation: SimulationParams
     optimizer: OptimizerParams
     uncertainty: UncertaintyParams | None = None
+    grasp: GraspParams | None = None
     source: str = field(default="", compare=False)
 
     def replace(self, **sections: Any) -> Scenario:
@@ -160,6 +188,9 @@ class Scenario:
         d.pop("uncertainty")  # its TOML form, not the dataclass's (or nothing)
         if self.uncertainty is not None:
             d["uncertainty"] = self.uncertainty.to_dict()
+        d.pop("grasp")
+        if self.grasp is not None:
+            d["grasp"] = self.grasp.to_dict()
         return plain(d)
 
 
@@ -236,7 +267,7 @@ def _check_steps(sc: Scenario, src: str) -> None:
 
 def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     """Validate TOML data (already parsed) and build a :class:`Scenario`."""
-    top = {"name", "gravity", "arms", *list(_SECTIONS), "uncertainty"}
+    top = {"name", "gravity", "arms", *list(_SECTIONS), "uncertainty", "grasp"}
     for key in data:
         if key not in top:
             raise ScenarioError(source, key, f"unknown key (known keys: {', '.join(sorted(top))})")
@@ -263,7 +294,36 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
         keys = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
         u = parse_uncertainty(data["uncertainty"], keys, source)
         sc = dataclasses.replace(sc, uncertainty=u)
+    if "grasp" in data:  # optional (absent: the rigid grasp, no limits)
+        sc = dataclasses.replace(sc, grasp=parse_grasp(data["grasp"], source))
     return sc
+
+
+def parse_grasp(table: Any, src: str) -> GraspParams:
+    """The ``[grasp]`` section: each key optional, at least one present (DESIGN §13)."""
+    if not isinstance(table, dict):
+        raise ScenarioError(src, "grasp", f"must be a table, got {type(table).__name__}")
+    known = [f.name for f in dataclasses.fields(GraspParams)]
+    for key in table:
+        if key not in known:
+            why = f"unknown key (known keys: {', '.join(known)})"
+            raise ScenarioError(src, f"grasp.{key}", why)
+    if not table:
+        raise ScenarioError(src, "grasp", f"empty section: give at least one of {', '.join(known)}")
+    values: dict[str, Any] = {}
+    if "normal_force" in table:
+        lo, hi = convert_value(
+            table["normal_force"], {"kind": "vec", "n": 2, "check": ""}, src, "grasp.normal_force"
+        )
+        if not lo < hi:
+            why = f"min {lo:g} N must be below max {hi:g} N"
+            raise ScenarioError(src, "grasp.normal_force", why)
+        values["normal_force"] = (lo, hi)
+    for key in ("friction", "moment_max"):
+        if key in table:
+            meta = {"kind": "float", "n": 0, "check": ">0"}
+            values[key] = convert_value(table[key], meta, src, f"grasp.{key}")
+    return GraspParams(**values)
 
 
 def load_scenario(name_or_path: str | Path = "paper") -> Scenario:
@@ -309,6 +369,8 @@ def dumps_scenario(sc: Scenario) -> str:
         lines += ["", "[[arms]]"] + [f"{k} = {_toml(v)}" for k, v in arm.items()]
     for sec in _SECTIONS:
         lines += ["", f"[{sec}]"] + [f"{k} = {_toml(v)}" for k, v in d[sec].items()]
+    if sc.grasp is not None:
+        lines += ["", "[grasp]"] + [f"{k} = {_toml(v)}" for k, v in d["grasp"].items()]
     if sc.uncertainty is not None:
         lines += ["", *sc.uncertainty.toml_lines()]
     return "\n".join(lines) + "\n"

@@ -4,6 +4,7 @@
     F_z^d = H_z z̈_r + C_z(z, ż_r) ż_r + g_z                              (6)
     s_0 = ż - ż_r                                                         (7)
     F^d = E⁺ F_z^d  (+ (I - E⁺E) F_int, an optional squeeze)              (8)
+          (+ R(θ) F_int^o, a planned internal wrench in null(E), DESIGN §13)
     q̇_r = A ż_r,  q̈_r = A z̈_r + B ż_r
     τ = H q̈_r + C(q, q̇) q̇_r + G + J_Bᵀ F^d - K_s A s_0                 (11-12)
 
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm.model.grasp import pseudo_inverse
+from dualarm.model.grasp import pseudo_inverse, to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import ControllerParams, as_array
 
@@ -53,8 +54,13 @@ class HybridController:
         zd_des: np.ndarray,
         zdd_des: np.ndarray,
         q: np.ndarray | None = None,
+        internal_wrench: np.ndarray | None = None,
     ) -> ControlOutput:
-        """Torque command for the (estimated) object state (z, ż) and the reference (z_d, ż_d, z̈_d)."""
+        """Torque command for the (estimated) object state (z, ż) and the reference (z_d, ż_d, z̈_d).
+
+        ``internal_wrench`` (6,): the planned internal wrench of each arm (f_x, f_y, m) in the
+        object frame (:mod:`dualarm.control.distribution`), turned by θ and added to F^d.
+        """
         sysm = self.system
         z, zd = np.asarray(z, float), np.asarray(zd, float)
         e_p = z_des - z
@@ -69,6 +75,8 @@ class HybridController:
         if np.any(self.internal_force):
             F_int = sysm.grasp.squeeze_wrench(z, self.internal_force)
             F_d = F_d + F_int - Ep @ (d["E"] @ F_int)
+        if internal_wrench is not None:
+            F_d = F_d + to_base_frame(np.asarray(internal_wrench, float), float(z[2]))
         A, B, H = d["A"], d["B"], d["H"]
         qd_r = A @ zd_r
         qdd_r = A @ zdd_r + B @ zd_r

@@ -80,3 +80,31 @@ def pseudo_inverse(E: np.ndarray) -> np.ndarray:
     """E⁺ = Eᵀ (E Eᵀ)⁻¹ : (..., 6, 3), the minimum-norm right inverse of eq. 4 and 8."""
     Et = np.swapaxes(E, -1, -2)
     return Et @ np.linalg.inv(E @ Et)
+
+
+def to_base_frame(F_obj: np.ndarray, theta: np.ndarray | float) -> np.ndarray:
+    """(..., 6) arm wrenches (f_x, f_y, m) given in the object frame, turned into the base frame
+    by the object's angle θ (..., ) [rad]: forces rotate, moments do not."""
+    F_obj = np.asarray(F_obj, dtype=float)
+    th = np.asarray(theta, dtype=float)[..., None]
+    c, s = np.cos(th), np.sin(th)
+    out = np.array(np.broadcast_to(F_obj, np.broadcast_shapes(F_obj.shape, th.shape)))
+    for i in range(2):
+        fx, fy = F_obj[..., 3 * i], F_obj[..., 3 * i + 1]
+        out[..., 3 * i] = c[..., 0] * fx - s[..., 0] * fy
+        out[..., 3 * i + 1] = s[..., 0] * fx + c[..., 0] * fy
+    return out
+
+
+def internal_basis(points: np.ndarray) -> np.ndarray:
+    """N (6, 3): an orthonormal basis of the internal wrenches null(E) in the object frame, for
+    contact points ``points`` (2, 2) [m] (E at θ = 0; it turns with the object)."""
+    E = np.zeros((3, 6))
+    for i in range(2):
+        E[0, 3 * i] = 1.0
+        E[1, 3 * i + 1] = 1.0
+        E[2, 3 * i] = -points[i, 1]
+        E[2, 3 * i + 1] = points[i, 0]
+        E[2, 3 * i + 2] = 1.0
+    _, _, vt = np.linalg.svd(E)
+    return vt[3:].T.copy()

@@ -47,6 +47,11 @@ class Rollout:
     V: np.ndarray
     status_code: int
     limits: dict[str, np.ndarray] = field(repr=False)
+    grasp: tuple[float, ...] | None = field(default=None, repr=False)
+    """(f_min, f_max, μ, m_max, force scale) when the scenario limits the contact wrenches."""
+    internal_wrench: np.ndarray | None = field(default=None, repr=False)
+    """(N, 6) the planned internal wrench F_int in the base frame [N, N, N m] per sample, with
+    ``load_distribution = "optimal"`` (None: the paper's E⁺ alone)."""
 
     @property
     def e_p(self) -> np.ndarray:
@@ -96,9 +101,10 @@ class Rollout:
 class BatchMargins:
     """Constraint tracking from the kernel, for a batch of B rollouts.
 
-    margin (B, 3, 6): per kind (joint angle [rad], velocity, torque [normalised]) and joint the
-    smallest margin; index (B, 3, 6): sample where it occurred; value (B, 3, 6): the joint angle,
-    velocity or torque there; status (B,); samples (B,) samples evaluated; times (B, 3, 6) the
+    margin (B, R, 6): per kind (joint angle [rad], velocity, torque [normalised]; R = 4 with the
+    grasp row when the scenario has grasp limits) and joint the smallest margin; index (B, R, 6):
+    sample where it occurred; value (B, R, 6): the joint angle, velocity, torque or grasp value
+    there; status (B,); samples (B,) samples evaluated; times (B, 3, 6) the
     time of each index [s].
     """
 
@@ -115,5 +121,6 @@ def rollout_margins(rollout: Rollout) -> Margins:
     limits = np.stack([rollout.limits[k] for k in LIMIT_KEYS])  # rows of DualArmSystem.limits
     reason = "" if rollout.status_code == 0 else rollout.status
     return margins_of(
-        rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason
-    )
+        rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason,
+        rollout.contact, rollout.grasp,
+    )  # fmt: skip

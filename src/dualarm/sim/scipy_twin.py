@@ -52,6 +52,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from dualarm.control.estimate import estimate_object_state
+from dualarm.control.distribution import plan_internal_wrench
 from dualarm.control.hybrid import ControlOutput, HybridController
 from dualarm.errors import SimulationError, UnreachableError
 from dualarm.model.system import DualArmSystem
@@ -106,6 +107,7 @@ class ReferenceLoop:
         self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
         self.zd_start = as_array(scenario.task.start_velocity)
         self.rtol, self.atol = 1e-10, 1e-12
+        self.fint: tuple[float, np.ndarray] | None = None
 
     # ---- the pieces of the loop -------------------------------------------------------------
     def angles(self, z: np.ndarray, near: np.ndarray) -> np.ndarray:
@@ -128,14 +130,40 @@ class ReferenceLoop:
         measurement; None: it sees the true state.
         """
         z_d, zd_d, zdd_d = traj.evaluate(t)
+        fo = self.internal_at(t)
         if noise is None:
-            return self.controller(z, zd, z_d, zd_d, zdd_d, q=q)
+            return self.controller(z, zd, z_d, zd_d, zdd_d, q=q, internal_wrench=fo)
         A, _ = self.plant.velocity_maps(z, zd, q)
         q_m = q + noise[:6]
         qd_m = A @ zd + noise[6:]
         z_h, zd_h = estimate_object_state(self.model, q_m, qd_m)
         q_h = self.model.joint_angles(z_h, reference=q_m)
-        return self.controller(z_h, zd_h, z_d, zd_d, zdd_d, q=q_h)
+        return self.controller(z_h, zd_h, z_d, zd_d, zdd_d, q=q_h, internal_wrench=fo)
+
+    def plan_internal(self, traj: Trajectory, end: float) -> None:
+        """With ``load_distribution = "optimal"``: the internal wrench table along ``traj`` at
+        t0 + k dt (the numpy model's inverse dynamics and :func:`plan_internal_wrench`)."""
+        self.fint = None
+        if self.scenario.controller.load_distribution == "min_norm":
+            return
+        n = max(int(np.ceil((end - traj.t0) / self.dt - 1e-9)) + 1, 2)
+        t = traj.t0 + self.dt * np.arange(n)
+        z, zd, zdd = traj.evaluate(t)
+        q = self.model.joint_angles(z)
+        tau0 = self.model.inverse_dynamics(z, zd, zdd, q)
+        table = plan_internal_wrench(self.model, z, zd, zdd, q, tau0, self.scenario.grasp)
+        self.fint = (traj.t0, table)
+
+    def internal_at(self, t: float) -> np.ndarray | None:
+        """The planned internal wrench (object frame) at time t: the table interpolated
+        linearly, held beyond its ends; None with the paper's distribution."""
+        if self.fint is None:
+            return None
+        t0, table = self.fint
+        x = np.clip((t - t0) / self.dt, 0.0, len(table) - 1)
+        k = min(int(np.floor(x)), len(table) - 2)
+        a = x - k
+        return (1.0 - a) * table[k] + a * table[k + 1]
 
     def applied(self, tau: np.ndarray) -> np.ndarray:
         """(6,) torque the actuators deliver: the command, clipped at ±τ_max when saturating."""
@@ -232,6 +260,7 @@ class ReferenceLoop:
             raise SimulationError(f"end time must be finite and after the start, got {end}")
         t = sample_times(t0, end, self.dt)
         n = len(t)
+        self.plan_internal(traj, end)
         noise = noise_sequence(self.scenario.plant, n) if self.noisy else None
         Y = np.empty((n, 6))
         Y[0, :3], Y[0, 3:] = self.z_start, self.zd_start
@@ -331,7 +360,15 @@ class ReferenceLoop:
                 "velocity_max": m.velocity_max,
                 "torque_max": m.torque_max,
             },
+            grasp=grasp_options(self.scenario),
         )
+
+
+def grasp_options(scenario: Scenario) -> tuple[float, ...] | None:
+    """(f_min, f_max, μ, m_max, force scale) of the scenario's grasp limits, or None."""
+    if scenario.grasp is None:
+        return None
+    return (*scenario.grasp.bounds(), max(scenario.object.mass * scenario.gravity, 1.0))
 
 
 def simulate_reference(

@@ -13,12 +13,17 @@ from dataclasses import replace
 import numba
 import numpy as np
 
-from dualarm.errors import SimulationError
+from dualarm.control.distribution import plan_internal_wrench
+from dualarm.errors import DualArmError, SimulationError
 from dualarm.model.arm import SINGULAR_TOL
+from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
 from dualarm.sim.kernels.layout import (
+    OPT_FINT_DT,
+    OPT_FINT_N,
+    OPT_FINT_T0,
     OPT_SUBSTEPS,
     pack_dynamics,
     pack_gains,
@@ -59,6 +64,12 @@ class ClosedLoop:
         self.fric = friction(p)
         c = scenario.controller
         self.gains = pack_gains(as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force))
+        self.distribution = c.load_distribution
+        self.grasp = scenario.grasp
+        weight = scenario.object.mass * scenario.gravity
+        self.grasp_options = (
+            None if scenario.grasp is None else (*scenario.grasp.bounds(), max(weight, 1.0))
+        )
         m = self.model
         self.lim = m.limits
         self.dt = scenario.simulation.dt
@@ -129,6 +140,7 @@ class ClosedLoop:
             raise SimulationError(f"end time must be finite and after the start, got {ends}")
         refs = pack_references([tr.breaks for tr in trajs], [tr.coefs for tr in trajs])
         n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
+        fint = self._internal_tables(trajs, ends)
         opts = pack_options(
             nb,
             dt=self.dt,
@@ -140,7 +152,12 @@ class ClosedLoop:
             singular_tol=SINGULAR_TOL,
             t_end=ends,
             substeps=self.substeps if plants is None else plants.substeps,
+            grasp=self.grasp_options,
         )
+        if fint is not None:
+            opts[:, OPT_FINT_N] = fint.shape[1]
+            opts[:, OPT_FINT_T0] = t0
+            opts[:, OPT_FINT_DT] = self.dt
         if plants is None:
             plants = PlantBatch(
                 dynamics=np.broadcast_to(self.dyn_p, (nb, len(self.dyn_p))).copy(),
@@ -152,17 +169,21 @@ class ClosedLoop:
         rb, rn = (nb, n_max) if record else (1, 1)
         rec = {k: np.full((rb, rn, 3 if k in ("z", "zd") else 6), np.nan) for k in REC_KEYS}
         rec["V"] = np.full((rb, rn), np.nan)
+        rows = self.margin_rows
         out = (
-            np.empty((nb, 3, 6)),
-            np.empty((nb, 3, 6), dtype=np.int64),
-            np.empty((nb, 3, 6)),
+            np.empty((nb, rows, 6)),
+            np.empty((nb, rows, 6), dtype=np.int64),
+            np.empty((nb, rows, 6)),
             np.zeros((nb, 2), dtype=np.int64),
         )
-        self._launch(kernel, opts, refs, plants, self.noise(n_max), rec, out, ends - t0)
+        table = fint if fint is not None else np.zeros((nb, 1, 6))
+        self._launch(kernel, opts, refs, plants, self.noise(n_max), rec, out, ends - t0, table)
         marg, idx, val, info = out
         times = t0[:, None, None] + self.dt * idx
         times = np.minimum(times, ends[:, None, None])
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
+        if record and fint is not None:
+            rec["internal_wrench"] = fint  # object frame, one row per sample from t0
         return bm, (rec if record else None)
 
     def _launch(
@@ -175,18 +196,29 @@ class ClosedLoop:
         rec: dict[str, np.ndarray],
         out: tuple[np.ndarray, ...],
         work: np.ndarray,
+        fint: np.ndarray,
     ) -> None:
         """Run the kernel that fits (see :meth:`run`), filling ``rec`` and ``out`` (margins,
-        their indices and values, info) in the rollouts' order; ``work`` (B,) their spans [s]."""
+        their indices and values, info) in the rollouts' order; ``work`` (B,) their spans [s];
+        ``fint`` (B, M, 6) the internal wrench tables.
+
+        The lane kernel runs the paper's distribution without grasp limits; a planned internal
+        wrench or grasp limits run on the scalar kernels."""
         breaks, coefs, n_pieces = refs
         nb = len(opts)
         lanes = coefs.shape[-1] <= kernels.KMAX and kernel != "scalar"
+        if self.distribution != "min_norm" or self.grasp is not None:
+            if kernel == "lanes":
+                raise SimulationError(
+                    "the lane kernel runs the min_norm distribution without grasp limits only"
+                )
+            lanes = False
         lanes = lanes and (nb > 1 or kernel == "lanes")
         g, p, q = (self.geo, self.dyn_c), plants, (self.q_ref, noise)
         if nb == 1 and not lanes:  # serial: no worker threads for a single rollout
             kernels.rollout_one(
                 *g, p.dynamics[0], p.friction[0], self.gains, self.lim, opts[0], breaks[0],
-                coefs[0], p.z_start[0], p.zd_start[0], *q, *(rec[k][0] for k in REC_KEYS),
+                coefs[0], fint[0], p.z_start[0], p.zd_start[0], *q, *(rec[k][0] for k in REC_KEYS),
                 *(a[0] for a in out),
             )  # fmt: skip
         elif lanes:
@@ -206,7 +238,7 @@ class ClosedLoop:
             recp = {k: v[o] for k, v in rec.items()} if rec["z"].shape[0] == nb else rec
             kernels.rollout_batch(
                 *g, p.dynamics[o], p.friction[o], self.gains, self.lim, opts[o], n_pieces[o],
-                breaks[o], coefs[o], p.z_start[o], p.zd_start[o], *q,
+                breaks[o], coefs[o], fint[o], p.z_start[o], p.zd_start[o], *q,
                 *(recp[k] for k in REC_KEYS), *shuffled,
             )  # fmt: skip
             for a, b in zip(out, shuffled, strict=True):
@@ -214,6 +246,44 @@ class ClosedLoop:
             if recp is not rec:
                 for k in REC_KEYS:
                     rec[k][o] = recp[k]
+
+    @property
+    def margin_rows(self) -> int:
+        """Rows of the margins this loop tracks: angle, velocity, torque (and grasp with
+        grasp limits), in the order of :data:`~dualarm.sim.constraints.CONSTRAINTS`."""
+        return 3 if self.grasp is None else 4
+
+    def internal_wrench(self, trajectory: Trajectory, t_end: float | None = None) -> np.ndarray:
+        """(M, 6) the planned internal wrench (object frame) the controller adds along
+        ``trajectory`` with ``load_distribution = "optimal"``, at t0 + k dt up to ``t_end``
+        (default the trajectory's end): the minimax distribution of the reference's inverse
+        dynamics on the controller's model (:mod:`dualarm.control.distribution`). Zero rows where
+        the reference leaves the workspace (the run reports that itself)."""
+        tr = trajectory
+        end = tr.breaks[-1] if t_end is None else float(t_end)
+        n = int(np.ceil((end - tr.t0) / self.dt - 1e-9)) + 1
+        t = tr.t0 + self.dt * np.arange(max(n, 2))
+        z, zd, zdd = tr.evaluate(t)
+        try:
+            q, _, tau0 = self.inverse_dynamics(z, zd, zdd)
+        except DualArmError:
+            return np.zeros((len(t), 6))
+        return plan_internal_wrench(self.model, z, zd, zdd, q, tau0, self.grasp)
+
+    def _internal_tables(self, trajs: Sequence[Trajectory], ends: np.ndarray) -> np.ndarray | None:
+        """(B, M, 6) the internal wrench tables of a batch (padded with their last row), or None
+        for the paper's distribution. A trajectory repeated in the batch is planned once."""
+        if self.distribution == "min_norm":
+            return None
+        tables: dict[tuple[int, float], np.ndarray] = {}
+        rows = []
+        for tr, e in zip(trajs, ends, strict=True):
+            key = (id(tr), float(e))
+            if key not in tables:
+                tables[key] = self.internal_wrench(tr, float(e))
+            rows.append(tables[key])
+        m = max(len(r) for r in rows)
+        return np.stack([np.concatenate([r, np.repeat(r[-1:], m - len(r), 0)]) for r in rows])
 
     def plant_batch(self, plants: Sequence[Scenario]) -> PlantBatch:
         """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``): scenarios
@@ -335,6 +405,7 @@ def simulate_batch(
     m = loop.model
     limits = dict(zip(LIMIT_KEYS, m.limits, strict=True))
     ends = end_times(trajectories, t_end)
+    fint = rec.get("internal_wrench")
     for b, tr in enumerate(trajectories):
         n = int(bm.samples[b])
         t = loop.times(tr.t0, ends[b])[:n]
@@ -360,6 +431,8 @@ def simulate_batch(
                 V=rec["V"][b, :n],
                 status_code=int(bm.status[b]),
                 limits=limits,
+                grasp=loop.grasp_options,
+                internal_wrench=None if fint is None else to_base_frame(fint[b][:n], z[:, 2]),
             )
         )
     return out

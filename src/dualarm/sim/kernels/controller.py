@@ -6,6 +6,8 @@ Twin: :class:`dualarm.control.hybrid.HybridController`.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
@@ -63,10 +65,15 @@ def desired_wrenches(f0, f1, f2, gains, cs, r, w):
 
 
 @njit(cache=CACHE, error_model="numpy")
-def controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, tau, w, with_V):
+def controller(
+    z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, tau, w, with_V, fo, with_F
+):
     """Eq. 5-12 at the (estimated) state, kinematics already filled. Writes τ (6,).
 
     Returns V of eq. 13 when ``with_V`` (else 0). ``w`` is a work array of at least WORK entries.
+    ``with_F``: add the planned internal wrench ``fo`` (6,) (each arm's (f_x, f_y, m) in the
+    object frame, in null(E)) turned by the state's θ to F^d: F^d = E⁺ F_z^d + F_int (eq. 8,
+    DESIGN §13), so that τ changes by J_Bᵀ F_int and the rigid motion does not.
     """
     m = dyn[DYN_OBJECT_MASS]
     inertia = dyn[DYN_OBJECT_INERTIA]
@@ -85,6 +92,14 @@ def controller(z, zd, zr, zrd, zrdd, dyn, gains, cs, cd, sd, J, A, B, phid, r, t
     desired_wrenches(
         m * zddr0, m * zddr1 + dyn[DYN_OBJECT_WEIGHT], inertia * zddr2, gains, cs, r, w
     )
+    if with_F:
+        ct = math.cos(z[2])
+        st = math.sin(z[2])
+        for i in range(2):
+            o = W_FD + 3 * i
+            w[o] += ct * fo[3 * i] - st * fo[3 * i + 1]
+            w[o + 1] += st * fo[3 * i] + ct * fo[3 * i + 1]
+            w[o + 2] += fo[3 * i + 2]
     # q̇_r = A ż_r, q̈_r = A z̈_r + B ż_r, s = A s0
     for k in range(6):
         w[W_QDR + k] = A[k, 0] * zdr0 + A[k, 1] * zdr1 + A[k, 2] * zdr2

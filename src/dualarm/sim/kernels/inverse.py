@@ -40,8 +40,9 @@ def inverse_dynamics_path(geo, dyn, z, zd, zdd, q_ref, tol, q, qd, tau, status):
             return
         angles(cs, q_prev, qk)
         controller(
-            z[k], zd[k], z[k], zd[k], zdd[k], dyn, gains, cs, cd, sd, J, A, B, phid, r, tk, w, False
-        )
+            z[k], zd[k], z[k], zd[k], zdd[k], dyn, gains, cs, cd, sd, J, A, B, phid, r, tk, w,
+            False, tk, False,
+        )  # fmt: skip
         for j in range(6):
             q_prev[j] = qk[j]
             q[k, j] = qk[j]

@@ -11,7 +11,9 @@ the packing functions below and the kernels use the same names. All arrays are f
 - gains (GAINS_SIZE,): γ (3), K_s (6), desired squeeze normal force per contact (2), eq. 5-12;
 - limits ``lim`` (4, 6): rows ``LIM_*`` (eq. 19);
 - options ``opts`` (OPTS_SIZE,): entries ``OPT_*``;
-- margins (3, 6): rows ``MARGIN_*``; ``info`` (2,): ``INFO_STATUS``, ``INFO_SAMPLES``.
+- internal wrench table ``fint`` (M, 6): each arm's planned internal wrench (f_x, f_y, m) in
+  the object frame, rows at ``OPT_FINT_T0 + k OPT_FINT_DT`` (``OPT_FINT_N`` rows);
+- margins (MARGIN_ROWS, 6): rows ``MARGIN_*``; ``info`` (2,): ``INFO_STATUS``, ``INFO_SAMPLES``.
 
 Units: m, rad, s, kg, N, N m.
 """
@@ -87,12 +89,23 @@ OPT_RECORD = 5  # 0/1
 OPT_SING_TOL = 6  # singular tolerance on |sin q_2|
 OPT_T_END = 7  # [s]
 OPT_SUBSTEPS = 8  # RK4 steps per sample period (>= 1)
-OPTS_SIZE = 9
+OPT_FINT_N = 9  # rows of the planned internal wrench table (0: none, the paper's E⁺ alone)
+OPT_FINT_T0 = 10  # time of its first row [s]
+OPT_FINT_DT = 11  # spacing of its rows [s] (linear interpolation, held beyond the ends)
+OPT_GRASP = 12  # 0/1: track the grasp limits on the plant's contact wrenches
+OPT_FN_MIN = 13  # normal force bounds [N]
+OPT_FN_MAX = 14
+OPT_MU = 15  # friction coefficient (inf: no friction limit)
+OPT_M_MAX = 16  # |moment| limit [N m] (inf: none)
+OPT_W_SCALE = 17  # force scale of the normal and friction margins [N] (the object's weight)
+OPTS_SIZE = 18
 
 # ---- outputs -------------------------------------------------------------------------------------
 MARGIN_ANGLE = 0
 MARGIN_VELOCITY = 1
 MARGIN_TORQUE = 2
+MARGIN_GRASP = 3  # columns 3 i + (normal, friction, moment) for arm i
+MARGIN_ROWS = 4
 INFO_STATUS = 0
 INFO_SAMPLES = 1
 
@@ -178,8 +191,13 @@ def pack_options(
     singular_tol: float,
     t_end: np.ndarray,
     substeps: np.ndarray | int,
+    grasp: tuple[float, float, float, float, float] | None = None,
 ) -> np.ndarray:
-    """(n, OPTS_SIZE) options of n rollouts; ``t_end`` and ``substeps`` one each or one for all."""
+    """(n, OPTS_SIZE) options of n rollouts; ``t_end`` and ``substeps`` one each or one for all.
+
+    ``grasp``: (f_min, f_max, μ, m_max, force scale) [N, N, -, N m, N] to track the grasp limits
+    (DESIGN §13), or None. The internal wrench table's entries are set by the caller.
+    """
     opts = np.zeros((n, OPTS_SIZE))
     opts[:, OPT_DT] = dt
     opts[:, OPT_EVERY] = every
@@ -190,4 +208,7 @@ def pack_options(
     opts[:, OPT_SING_TOL] = singular_tol
     opts[:, OPT_T_END] = t_end
     opts[:, OPT_SUBSTEPS] = substeps
+    if grasp is not None:
+        opts[:, OPT_GRASP] = 1.0
+        opts[:, OPT_FN_MIN : OPT_W_SCALE + 1] = grasp
     return opts

@@ -19,6 +19,8 @@ from dualarm.sim.kernels.layout import (
     INFO_STATUS,
     OPT_DT,
     OPT_EVERY,
+    OPT_FINT_N,
+    OPT_GRASP,
     OPT_NOISY,
     OPT_RECORD,
     OPT_SATURATE,
@@ -34,12 +36,14 @@ from dualarm.sim.kernels.plant import contact_wrench, estimate, plant_accel
 from dualarm.sim.kernels.samples import (
     apply_torque,
     diverged,
+    fint_eval,
     measure,
     next_break,
     record_sample,
     reset_margins,
     same_reference,
     step_count,
+    track_grasp,
     track_margins,
 )
 from dualarm.sim.kernels.zref import ref_eval
@@ -56,6 +60,7 @@ def rollout_one(
     opts,
     breaks,
     coefs,
+    fint,
     z0,
     zd0,
     q_ref,
@@ -76,8 +81,10 @@ def rollout_one(
     """Simulate one closed-loop rollout from t = breaks[0] to opts[OPT_T_END].
 
     Records sample k at t0 + k dt (the last sample at t_end) when opts[OPT_RECORD] is set; always
-    tracks, per constraint kind (angle, velocity, torque) and joint, the smallest margin, its
-    sample index and the value there. info = (status, number of samples evaluated).
+    tracks, per constraint kind (angle, velocity, torque; grasp when opts[OPT_GRASP]) and joint,
+    the smallest margin, its sample index and the value there. info = (status, number of samples
+    evaluated). ``fint`` (M, 6): the planned internal wrench table (layout.py), used when
+    opts[OPT_FINT_N] > 0.
 
     This is the kernel's time loop, longer than the other functions on purpose: it owns the work
     arrays, and a helper needing all of them costs time. The controller call (estimate, second
@@ -93,6 +100,9 @@ def rollout_one(
     noisy = opts[OPT_NOISY] != 0.0
     record = opts[OPT_RECORD] != 0.0
     tol = opts[OPT_SING_TOL]
+    with_F = opts[OPT_FINT_N] > 0.0
+    grasp = opts[OPT_GRASP] != 0.0
+    fo = np.zeros(6)
     t0 = breaks[0]
     t_end = opts[OPT_T_END]
     n_full, last, n_steps = step_count(t0, t_end, dt)
@@ -147,6 +157,8 @@ def rollout_one(
             q_prev[j] = q[j]
         if every == 0 or k % every == 0:
             ref_eval(breaks, coefs, t, zr, zrd, zrdd)
+            if with_F:
+                fint_eval(fint, opts, t, fo)
             if noisy:
                 measure(q, qd, noise, k // every if every > 0 else k, qm, qdm)
                 estimate(qm, qdm, geo, zh, zdh)
@@ -157,12 +169,12 @@ def rollout_one(
                     break
                 V = controller(
                     zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2, phid2, r2,
-                    tau, wc, record,
+                    tau, wc, record, fo, with_F,
                 )  # fmt: skip
             else:
                 V = controller(
                     z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc,
-                    record,
+                    record, fo, with_F,
                 )  # fmt: skip
         apply_torque(tau, lim, saturate, tau_app)
         det = plant_accel(zd, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
@@ -171,8 +183,11 @@ def rollout_one(
             break
         # ---- constraints (eq. 19) and recording
         violated = track_margins(k, q, qd, tau, lim, marg, marg_idx, marg_val)
-        if record:
+        if record or grasp:
             contact_wrench(tau_app, zd, zdd, dyn_p, fric, cs, cd, sd, Ji, A, B, qd, phid, F, w)
+        if grasp and track_grasp(k, F, cs, opts, marg, marg_idx, marg_val):
+            violated = True
+        if record:
             record_sample(k, z, zd, q, qd, tau, tau_app, F, V, rec_z, rec_zd, rec_q, rec_qd,
                           rec_tau, rec_tapp, rec_F, rec_V)  # fmt: skip
         n_done = k + 1
@@ -232,10 +247,16 @@ def rollout_one(
                 if continuous:
                     if st == 0:
                         ref_eval(breaks, coefs, t_st0, zr, zrd, zrdd, side0)
+                        if with_F:
+                            fint_eval(fint, opts, t_st0, fo)
                     elif st == 3:
                         ref_eval(breaks, coefs, t_last, zr, zrd, zrdd, side_last)
+                        if with_F:
+                            fint_eval(fint, opts, t_last, fo)
                     else:
                         ref_eval(breaks, coefs, ta + c, zr, zrd, zrdd)
+                        if with_F:
+                            fint_eval(fint, opts, ta + c, fo)
                     if noisy:
                         # noise held over the sample period; the controller sees the estimate
                         # of the stage
@@ -249,12 +270,12 @@ def rollout_one(
                             break
                         controller(
                             zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2,
-                            phid2, r2, tau, wc, False,
+                            phid2, r2, tau, wc, False, fo, with_F,
                         )  # fmt: skip
                     else:
                         controller(
                             zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r,
-                            tau, wc, False,
+                            tau, wc, False, fo, with_F,
                         )  # fmt: skip
                     apply_torque(tau, lim, saturate, tau_app)
                 det = plant_accel(zds, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
@@ -307,6 +328,7 @@ def rollout_batch(
     n_pieces,
     breaks,
     coefs,
+    fint,
     z0,
     zd0,
     q_ref,
@@ -328,7 +350,8 @@ def rollout_batch(
 
     Per-trajectory arrays carry a leading batch axis: the plant's dynamics ``dyn_p``
     (B, DYN_SIZE) and friction ``fric`` (B, 6), the initial state, ``opts`` (B, OPTS_SIZE);
-    references are padded to the longest, ``n_pieces`` (B,) says how many pieces each has. Record
+    references are padded to the longest, ``n_pieces`` (B,) says how many pieces each has; so are
+    the internal wrench tables ``fint`` (B, M, 6) (opts[b, OPT_FINT_N] rows each). Record
     arrays may have length 1 along the batch axis when recording is off.
     """
     nb = z0.shape[0]
@@ -346,6 +369,7 @@ def rollout_batch(
             opts[b],
             breaks[b, : P + 1],
             coefs[b, :P],
+            fint[b],
             z0[b],
             zd0[b],
             q_ref,

@@ -18,10 +18,19 @@ from dualarm.sim.kernels.layout import (
     LIM_QD_MAX,
     LIM_TAU_MAX,
     MARGIN_ANGLE,
+    MARGIN_GRASP,
     MARGIN_TORQUE,
     MARGIN_VELOCITY,
     NOISE_Q,
     NOISE_QD,
+    OPT_FINT_DT,
+    OPT_FINT_N,
+    OPT_FINT_T0,
+    OPT_FN_MAX,
+    OPT_FN_MIN,
+    OPT_M_MAX,
+    OPT_MU,
+    OPT_W_SCALE,
 )
 
 
@@ -37,8 +46,8 @@ def step_count(t0, t_end, dt):
 
 @njit(cache=CACHE, error_model="numpy")
 def reset_margins(marg, marg_idx, marg_val):
-    """Margins (3, 6) to +inf, their sample index to -1 and value to 0."""
-    for a in range(3):
+    """Margins (rows, 6) to +inf, their sample index to -1 and value to 0."""
+    for a in range(marg.shape[0]):
         for j in range(6):
             marg[a, j] = np.inf
             marg_idx[a, j] = -1
@@ -136,3 +145,63 @@ def same_reference(zr, zrd, zrdd, zr2, zrd2, zrdd2):
         ):
             same = False
     return same
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def fint_eval(fint, opts, t, fo):
+    """fo (6,) = the planned internal wrench at time t [s] (object frame, DESIGN §13): the
+    table ``fint`` interpolated linearly, held beyond its ends."""
+    n = int(opts[OPT_FINT_N])
+    x = (t - opts[OPT_FINT_T0]) / opts[OPT_FINT_DT]
+    if x <= 0.0 or n == 1:
+        for j in range(6):
+            fo[j] = fint[0, j]
+    elif x >= n - 1:
+        for j in range(6):
+            fo[j] = fint[n - 1, j]
+    else:
+        k = int(math.floor(x))
+        if k > n - 2:
+            k = n - 2
+        a = x - k
+        for j in range(6):
+            fo[j] = (1.0 - a) * fint[k, j] + a * fint[k + 1, j]
+
+
+@njit(cache=CACHE, error_model="numpy")
+def track_grasp(k, F, cs, opts, marg, marg_idx, marg_val):
+    """Update the grasp margins (row MARGIN_GRASP) with the plant's contact wrenches F (6,)
+    (base frame) of sample k; True when a grasp limit is broken.
+
+    In each arm's contact frame (normal n along the last link into the object, tangent n
+    turned +90°): normal f in [f_min, f_max], |t| <= μ f, |m| <= m_max. The normal and friction
+    margins are in units of the force scale (the object's weight), the moment's 1 - |m|/m_max.
+    Values kept: f, |t| and m.
+    """
+    violated = False
+    fmin, fmax = opts[OPT_FN_MIN], opts[OPT_FN_MAX]
+    mu, mmax, w = opts[OPT_MU], opts[OPT_M_MAX], opts[OPT_W_SCALE]
+    for i in range(2):
+        nx, ny = cs[i, 2, 0], cs[i, 2, 1]
+        f = F[3 * i] * nx + F[3 * i + 1] * ny
+        tg = -F[3 * i] * ny + F[3 * i + 1] * nx
+        m = F[3 * i + 2]
+        g0 = min(f - fmin, fmax - f) / w
+        g1 = (mu * f - abs(tg)) / w if math.isfinite(mu) else np.inf
+        g2 = 1.0 - abs(m) / mmax if math.isfinite(mmax) else np.inf
+        c = 3 * i
+        if g0 < marg[MARGIN_GRASP, c]:
+            marg[MARGIN_GRASP, c] = g0
+            marg_idx[MARGIN_GRASP, c] = k
+            marg_val[MARGIN_GRASP, c] = f
+        if g1 < marg[MARGIN_GRASP, c + 1]:
+            marg[MARGIN_GRASP, c + 1] = g1
+            marg_idx[MARGIN_GRASP, c + 1] = k
+            marg_val[MARGIN_GRASP, c + 1] = abs(tg)
+        if g2 < marg[MARGIN_GRASP, c + 2]:
+            marg[MARGIN_GRASP, c + 2] = g2
+            marg_idx[MARGIN_GRASP, c + 2] = k
+            marg_val[MARGIN_GRASP, c + 2] = m
+        if g0 < 0.0 or g1 < 0.0 or g2 < 0.0:
+            violated = True
+    return violated

@@ -48,7 +48,10 @@ def loop_rhs(geo, dyn_c, dyn_p, fric, gains, tol, z, zd, zr, zrd, zrdd, tau, con
         return status
     if continuous:
         wc = np.empty(CONTROLLER_WORK)
-        controller(z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc, False)
+        controller(
+            z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc, False, tau,
+            False,
+        )  # fmt: skip
     w = np.empty(PLANT_WORK)
     det = plant_accel(zd, tau, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
     return 0 if det > 0.0 else 4

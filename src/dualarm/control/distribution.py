@@ -1,0 +1,216 @@
+"""The load distribution: which internal wrench the controller adds to the paper's E⁺ split.
+
+Two arms rigidly holding one object have six actuators for three object coordinates. The
+paper's controller splits the object wrench with the pseudo-inverse, F^d = E⁺ F_z^d (eq. 8):
+the minimum-norm distribution. Any internal wrench F_int ∈ null(E) may be added: its joint
+torques J_Bᵀ F_int change no motion of the rigid closed chain (Lemma 1: Aᵀ J_Bᵀ = E), but they
+move load from a saturated joint to joints with torque to spare (DESIGN §13).
+
+In the object frame null(E) has a constant basis N (6, 3) (:func:`~dualarm.model.grasp.
+internal_basis`), so F_int = R(θ) N λ with λ ∈ R³, and the torque it adds is M λ with
+M = J_Bᵀ R(θ) N. With ``load_distribution = "optimal"`` the controller's plan takes, at each
+sample of the reference, the λ that minimises the largest torque ratio max_j |τ_j| / τmax_j of
+the reference's inverse dynamics (a Chebyshev problem in three unknowns, solved exactly in
+closed form); with grasp limits (``[grasp]``) the contact wrenches must also stay inside them,
+and the problem is one linear programme over all samples (scipy HiGHS).
+
+Units: m, rad, s, N, N m.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import linprog
+
+from dualarm.errors import DualArmError
+from dualarm.model.grasp import internal_basis, pseudo_inverse, to_base_frame
+from dualarm.model.system import DualArmSystem
+from dualarm.scenario import GraspParams
+
+GRASP_SLACK_WEIGHT = 1e3
+"""Cost of one unit of grasp-limit violation [per N] against one unit of torque ratio: the
+grasp limits are kept wherever they can be; where they cannot, the violation is as small as
+possible and the closed loop reports it (binding ``grasp``)."""
+
+GRASP_BACKOFF = 0.02
+"""The plan keeps this far inside the grasp limits, as a fraction of the object's weight for the
+normal and friction limits and of moment_max for the moment, so that the closed loop's
+feedback does not push a contact that the plan holds on a limit over it."""
+
+_SUBSETS = tuple(combinations(range(6), 4))
+
+
+def internal_torque_map(system: DualArmSystem, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """M (N, 6, 3) = J_B(q)ᵀ R(θ) N: the joint torques [N m] of a unit internal wrench λ.
+
+    q (N, 6) joint angles [rad], θ (N,) object angle [rad].
+    """
+    N = internal_basis(system.grasp.points)  # (6, 3)
+    basis = to_base_frame(N.T[None, :, :], np.asarray(theta, float)[:, None])  # (N, 3, 6)
+    JBt = np.swapaxes(system.jacobian_B(q), -1, -2)  # (N, 6, 6)
+    return JBt @ np.swapaxes(basis, -1, -2)
+
+
+def minimax_internal(
+    tau0: np.ndarray, M: np.ndarray, tau_max: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """λ (N, 3) minimising max_j |τ0_j + (M λ)_j| / τmax_j at each sample, and that ratio (N,).
+
+    The discrete Chebyshev problem in three unknowns: its optimum is attained on four of the six
+    residuals with equal magnitude. For each 4-subset S with left null vector c (cᵀ M_S = 0, the
+    signed 3x3 minors) the subset optimum is h_S = |cᵀ b_S| / Σ |c_k| with residuals
+    r_k = h_S sign(c_k cᵀ b_S); the λ that makes them so is checked on all six residuals, and
+    the best of the 15 subsets is kept. Samples where M has rank < 3 keep λ = 0 if no subset
+    improves on it.
+    """
+    b = np.asarray(tau0, float) / tau_max  # (N, 6)
+    A = np.asarray(M, float) / tau_max[:, None]  # (N, 6, 3)
+    n = len(b)
+    best_lam = np.zeros((n, 3))
+    best = np.max(np.abs(b), axis=1)
+    for S in _SUBSETS:
+        AS = A[:, S, :]  # (N, 4, 3)
+        bS = b[:, S]
+        minors = np.stack(
+            [np.linalg.det(np.delete(AS, k, axis=1)) for k in range(4)], axis=1
+        )  # (N, 4)
+        c = minors * np.array([1.0, -1.0, 1.0, -1.0])
+        beta = np.sum(c * bS, axis=1)
+        norm = np.sum(np.abs(c), axis=1)
+        ok = norm > 1e-12 * np.max(np.abs(AS), axis=(1, 2)) ** 3
+        h = np.where(ok, np.abs(beta) / np.where(ok, norm, 1.0), 0.0)
+        r = h[:, None] * np.sign(c) * np.sign(beta)[:, None]  # residuals on S
+        drop = np.argmax(np.abs(c), axis=1)  # the 3x3 minor without it is the largest
+        keep = np.array([[k for k in range(4) if k != d] for d in range(4)])[drop]  # (N, 3)
+        rows = np.take_along_axis(AS, keep[:, :, None], axis=1)
+        rhs = np.take_along_axis(r - bS, keep, axis=1)
+        rows[~ok] = np.eye(3)
+        rhs[~ok] = 0.0
+        lam = np.linalg.solve(rows, rhs[..., None])[..., 0]
+        worst = np.max(np.abs(b + (A @ lam[..., None])[..., 0]), axis=1)
+        better = ok & (worst < best)
+        best = np.where(better, worst, best)
+        best_lam[better] = lam[better]
+    return best_lam, best
+
+
+def contact_frame_map(system: DualArmSystem) -> np.ndarray:
+    """G (6, 6): object-frame arm wrenches (f_x, f_y, m per arm) to contact-frame ones (normal f,
+    tangential t, moment m per arm), constant because the grasp is rigid (DESIGN §3, §13)."""
+    G = np.zeros((6, 6))
+    for i, a in enumerate(system.grasp.angles):
+        n = np.array([np.cos(a), np.sin(a)])
+        t = np.array([-n[1], n[0]])
+        G[3 * i, 3 * i : 3 * i + 2] = n
+        G[3 * i + 1, 3 * i : 3 * i + 2] = t
+        G[3 * i + 2, 3 * i + 2] = 1.0
+    return G
+
+
+def min_norm_wrenches(system: DualArmSystem, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray):
+    """F (N, 6) base-frame contact wrenches of the minimum-norm split E⁺ F_z (eq. 4) of the
+    object's inverse dynamics along (z, ż, z̈) (N, 3)."""
+    Hz, Cz, gz = system.object_dynamics(z, zd)
+    Fz = (Hz @ zdd[..., None] + Cz @ zd[..., None])[..., 0] + gz
+    return (pseudo_inverse(system.grasp_matrix(z)) @ Fz[..., None])[..., 0]
+
+
+def grasp_constrained_internal(
+    tau0: np.ndarray,
+    M: np.ndarray,
+    tau_max: np.ndarray,
+    contact0: np.ndarray,
+    GN: np.ndarray,
+    grasp: GraspParams,
+    force_scale: float = 1.0,
+) -> np.ndarray:
+    """λ (N, 3) minimising Σ_k ρ_k + w σ_k subject to |τ0 + M λ|_j <= ρ_k τmax_j and the grasp
+    limits on the contact wrenches contact0 + GN λ (N, 6) relaxed by σ_k >= 0 [N, N m]: one
+    sparse LP over all N samples (HiGHS). ``contact0`` (N, 6): the minimum-norm contact-frame
+    wrenches; ``GN`` (6, 3): contact-frame wrench of a unit λ; the limits are tightened by
+    GRASP_BACKOFF (``force_scale`` [N]: the object's weight)."""
+    b = np.asarray(tau0, float) / tau_max
+    A = np.asarray(M, float) / tau_max[:, None]
+    n = len(b)
+    fmin, fmax, mu, mmax = grasp.bounds()
+    d = GRASP_BACKOFF * force_scale
+    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - GRASP_BACKOFF)
+    nv = 5  # λ (3), ρ, σ per sample
+    blocks_A, rhs = [], []
+    # torque: ±(b + A λ) - ρ <= 0
+    for sgn in (1.0, -1.0):
+        blk = np.zeros((n, 6, nv))
+        blk[:, :, :3] = sgn * A
+        blk[:, :, 3] = -1.0
+        blocks_A.append(blk)
+        rhs.append(-sgn * b)
+    rows = []  # (coefficients on the contact-frame wrench (6,), bound) pairs: coef·w <= bound + σ
+    for i in range(2):
+        f, t, m = 3 * i, 3 * i + 1, 3 * i + 2
+        if np.isfinite(fmin):
+            rows.append(({f: -1.0}, -fmin))
+        if np.isfinite(fmax):
+            rows.append(({f: 1.0}, fmax))
+        if np.isfinite(mu):
+            rows.append(({t: 1.0, f: -mu}, -d))
+            rows.append(({t: -1.0, f: -mu}, -d))
+        if np.isfinite(mmax):
+            rows.append(({m: 1.0}, mmax))
+            rows.append(({m: -1.0}, mmax))
+    if rows:
+        blk = np.zeros((n, len(rows), nv))
+        bound = np.zeros((n, len(rows)))
+        for r, (coef, lim) in enumerate(rows):
+            vec = np.zeros(6)
+            for k, v in coef.items():
+                vec[k] = v
+            blk[:, r, :3] = vec @ GN
+            blk[:, r, 4] = -1.0
+            bound[:, r] = lim - contact0 @ vec
+        blocks_A.append(blk)
+        rhs.append(bound)
+    dense = np.concatenate(blocks_A, axis=1)  # (N, R, nv)
+    R = dense.shape[1]
+    row_idx = np.repeat(np.arange(n * R), nv)
+    col_idx = (np.arange(n)[:, None, None] * nv + np.arange(nv)[None, None, :]).repeat(R, 1)
+    A_ub = sp.csr_matrix(
+        (dense.ravel(), (row_idx, col_idx.ravel())), shape=(n * R, n * nv)
+    )
+    cost = np.tile([0.0, 0.0, 0.0, 1.0, GRASP_SLACK_WEIGHT], n)
+    bounds = [(None, None)] * 3 + [(0.0, None), (0.0, None)]
+    res = linprog(
+        cost, A_ub=A_ub, b_ub=np.concatenate(rhs, axis=1).ravel(), bounds=bounds * n,
+        method="highs",
+    )  # fmt: skip
+    if res.status != 0:
+        raise DualArmError(f"the load distribution LP failed: {res.message}")
+    return res.x.reshape(n, nv)[:, :3]
+
+
+def plan_internal_wrench(
+    system: DualArmSystem,
+    z: np.ndarray,
+    zd: np.ndarray,
+    zdd: np.ndarray,
+    q: np.ndarray,
+    tau0: np.ndarray,
+    grasp: GraspParams | None = None,
+) -> np.ndarray:
+    """F_int (N, 6) in the object frame (each arm's (f_x, f_y, m)) for the reference samples
+    (z, ż, z̈) (N, 3) with their joint angles q (N, 6) and minimum-norm torques τ0 (N, 6): the
+    optimal distribution of this module's docstring, with the grasp limits when given."""
+    tau_max = system.limits[3]
+    M = internal_torque_map(system, q, z[:, 2])
+    if grasp is None:
+        lam, _ = minimax_internal(tau0, M, tau_max)
+    else:
+        G = contact_frame_map(system)
+        F0 = to_base_frame(min_norm_wrenches(system, z, zd, zdd), -z[:, 2])
+        weight = max(system.body.mass * system.body.gravity, 1.0)
+        lam = grasp_constrained_internal(
+            tau0, M, tau_max, F0 @ G.T, G @ internal_basis(system.grasp.points), grasp, weight
+        )
+    return lam @ internal_basis(system.grasp.points).T
