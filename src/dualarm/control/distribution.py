@@ -176,9 +176,7 @@ def grasp_constrained_internal(
     R = dense.shape[1]
     row_idx = np.repeat(np.arange(n * R), nv)
     col_idx = (np.arange(n)[:, None, None] * nv + np.arange(nv)[None, None, :]).repeat(R, 1)
-    A_ub = sp.csr_matrix(
-        (dense.ravel(), (row_idx, col_idx.ravel())), shape=(n * R, n * nv)
-    )
+    A_ub = sp.csr_matrix((dense.ravel(), (row_idx, col_idx.ravel())), shape=(n * R, n * nv))
     cost = np.tile([0.0, 0.0, 0.0, 1.0, GRASP_SLACK_WEIGHT], n)
     bounds = [(None, None)] * 3 + [(0.0, None), (0.0, None)]
     res = linprog(

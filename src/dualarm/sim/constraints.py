@@ -107,7 +107,8 @@ class Margins:
     @property
     def by_kind(self) -> dict[str, float]:
         """Smallest margin of each kind (the ``margins`` of the optimize JSON, README "Commands")."""
-        return {k: float(self.margin[i].min()) for i, k in zip(range(len(self.margin)), CONSTRAINTS)}
+        kinds = CONSTRAINTS[: len(self.margin)]
+        return {k: float(self.margin[i].min()) for i, k in enumerate(kinds)}
 
     @property
     def completed(self) -> bool:
@@ -145,7 +146,6 @@ class Margins:
             limit,
             float(self.margin[i, j]),
         )
-
 
     def _grasp_binding(self, j: int, value: float) -> Binding:
         fmin, fmax, _, mmax, w = self.grasp or (np.nan,) * 5

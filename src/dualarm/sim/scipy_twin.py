@@ -51,8 +51,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from dualarm.control.estimate import estimate_object_state
 from dualarm.control.distribution import plan_internal_wrench
+from dualarm.control.estimate import estimate_object_state
 from dualarm.control.hybrid import ControlOutput, HybridController
 from dualarm.errors import SimulationError, UnreachableError
 from dualarm.model.system import DualArmSystem
