@@ -170,3 +170,28 @@ def test_scenario_keys_round_trip_and_bad_values(tmp_path):
     f.write_text(text + "\n[grasp]\n")
     with pytest.raises(ScenarioError, match="empty section"):
         load_scenario(f)
+
+
+def test_exported_plan_carries_the_distributed_torque_and_internal_wrench(tmp_path):
+    from dualarm.report.plan_export import INTERNAL_COLUMNS, write_plan_csv
+    from dualarm.sim.robot_plan import robot_plan
+
+    sc = load_scenario("paper")
+    tr = task_trajectory(sc, "quintic", 1.3)
+    p0 = robot_plan(ClosedLoop(sc), tr)
+    p1 = robot_plan(ClosedLoop(_optimal(sc)), tr)
+    assert p0.internal_wrench is None
+    m = DualArmSystem(sc)
+    JBt = np.swapaxes(m.jacobian_B(p1.q), -1, -2)
+    np.testing.assert_allclose(
+        p1.tau, p0.tau + (JBt @ p1.internal_wrench[..., None])[..., 0], rtol=0, atol=1e-9
+    )
+    E = m.grasp_matrix(p1.z)
+    assert np.abs((E @ p1.internal_wrench[..., None])[..., 0]).max() < 1e-9
+    # at the controller's own samples the plan is the controller's table, turned by θ
+    ro = simulate(_optimal(sc), tr)
+    np.testing.assert_allclose(p1.internal_wrench, ro.internal_wrench, rtol=0, atol=1e-6)
+    path = write_plan_csv(tmp_path / "plan.csv", p1)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[-6:] == list(INTERNAL_COLUMNS) and len(header) == 40
+    assert len(write_plan_csv(tmp_path / "p0.csv", p0).read_text().splitlines()[0].split(",")) == 34

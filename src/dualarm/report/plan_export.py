@@ -7,6 +7,9 @@ Columns: ``t`` [s] (time since the start; the first row is 0, the last T_f); ``x
 [m/s²], ``ddtheta`` [rad/s²]; then for arm i and joint j (1-based, arm 1 joints 1-3 first)
 ``q_i_j`` [rad], ``dq_i_j`` [rad/s], ``ddq_i_j`` [rad/s²] the joint reference and ``tau_i_j``
 [N m] the feed-forward torque (the controller model's inverse dynamics of the reference).
+With ``load_distribution = "optimal"`` ``tau_i_j`` is the distributed feed-forward torque and
+the columns ``fint_i_fx, fint_i_fy`` [N], ``fint_i_m`` [N m] follow: arm i's planned internal
+wrench in the base frame (DESIGN §10, §13).
 """
 
 from __future__ import annotations
@@ -30,15 +33,24 @@ def _joints(prefix: str) -> list[str]:
     return [f"{prefix}_{arm}_{joint}" for arm in (1, 2) for joint in (1, 2, 3)]
 
 
-def plan_columns() -> list[str]:
-    """The 34 column names, in order."""
-    return [*OBJECT_COLUMNS, *_joints("q"), *_joints("dq"), *_joints("ddq"), *_joints("tau")]
+INTERNAL_COLUMNS = tuple(f"fint_{arm}_{c}" for arm in (1, 2) for c in ("fx", "fy", "m"))
+"""The six internal wrench columns of a plan with the optimal load distribution."""
+
+
+def plan_columns(internal: bool = False) -> list[str]:
+    """The 34 column names, in order (40 with the internal wrench)."""
+    cols = [*OBJECT_COLUMNS, *_joints("q"), *_joints("dq"), *_joints("ddq"), *_joints("tau")]
+    return cols + list(INTERNAL_COLUMNS) if internal else cols
 
 
 def plan_table(plan: RobotPlan) -> tuple[list[str], np.ndarray]:
-    """(header, rows (N, 34)) of a plan."""
-    rows = np.column_stack([plan.t, plan.z, plan.zd, plan.zdd, plan.q, plan.qd, plan.qdd, plan.tau])
-    return plan_columns(), rows + 0.0  # + 0.0: no "-0" in the file
+    """(header, rows (N, 34 or 40)) of a plan."""
+    cols = [plan.t, plan.z, plan.zd, plan.zdd, plan.q, plan.qd, plan.qdd, plan.tau]
+    internal = plan.internal_wrench is not None
+    if internal:
+        cols.append(plan.internal_wrench)
+    rows = np.column_stack(cols)
+    return plan_columns(internal), rows + 0.0  # + 0.0: no "-0" in the file
 
 
 def write_plan_csv(path: PathLike, plan: RobotPlan) -> Path:

@@ -5,7 +5,10 @@ From any :class:`~dualarm.trajectory.polynomial.Trajectory` z_d(t): the object r
 z̈; the joint reference q (inverse kinematics, unwrapped by continuity from the start
 configuration), q̇ = A ż and q̈ = A z̈ + B ż (eq. 1); and τ, the minimum-norm inverse dynamics
 of the reference on the controller's model (eq. 4, 8: the torque the controller of eq. 12
-commands when the plant follows the reference exactly). Rows at t0 + k / rate, the last one at
+commands when the plant follows the reference exactly; with ``load_distribution = "optimal"``
+plus J_Bᵀ F_int, the controller's planned internal wrench, which the plan also carries in the
+base frame, interpolated from the controller's table as the controller does). Rows at
+t0 + k / rate, the last one at
 the reference's end; ``t`` counts from the start of the motion (the first row is t = 0).
 
 Units: s, m, rad, m/s, rad/s, m/s², rad/s², N m, Hz.
@@ -19,14 +22,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from dualarm.errors import SimulationError
+from dualarm.model.grasp import to_base_frame
 from dualarm.sim.preflight import MAX_RECORD_BYTES
 
 if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop
     from dualarm.trajectory.polynomial import Trajectory
 
-PLAN_FLOATS = 46
-"""Floats per row of a plan: t, z, ż, z̈ (3 each), q, q̇, q̈, τ (6 each)."""
+PLAN_FLOATS = 52
+"""Floats per row of a plan at most: t, z, ż, z̈ (3 each), q, q̇, q̈, τ, F_int (6 each)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,6 +51,9 @@ class RobotPlan:
     qdd: np.ndarray
     tau: np.ndarray
     rate: float
+    internal_wrench: np.ndarray | None = None
+    """(N, 6) each arm's planned internal wrench (f_x, f_y, m) in the base frame [N, N, N m]
+    with the optimal load distribution; None with the paper's E⁺."""
 
     def __len__(self) -> int:
         return len(self.t)
@@ -84,4 +91,12 @@ def robot_plan(loop: ClosedLoop, trajectory: Trajectory, rate: float | None = No
     q, qd, tau = loop.inverse_dynamics(z, zd, zdd)
     A, B = loop.model.velocity_maps(z, zd, q)
     qdd = (A @ zdd[:, :, None] + B @ zd[:, :, None])[:, :, 0]
-    return RobotPlan(t - t0, z, zd, zdd, q, qd, qdd, tau, rate)
+    fint = None
+    if loop.distribution != "min_norm":
+        table = loop.internal_wrench(trajectory)  # rows at t0 + k dt, object frame
+        grid = t0 + loop.dt * np.arange(len(table))
+        obj = np.column_stack([np.interp(t, grid, table[:, j]) for j in range(6)])
+        fint = to_base_frame(obj, z[:, 2])
+        JBt = np.swapaxes(loop.model.jacobian_B(q), -1, -2)
+        tau = tau + (JBt @ fint[:, :, None])[:, :, 0]
+    return RobotPlan(t - t0, z, zd, zdd, q, qd, qdd, tau, rate, fint)
