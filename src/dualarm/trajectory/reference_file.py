@@ -40,12 +40,18 @@ START_TOLERANCE = 1e-3
 
 def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[int]]:
     """(columns, values (N, C), the file's line number of each row) of a reference file,
-    validated; DualArmError naming the file, the line and the column otherwise."""
+    validated; DualArmError naming the file, the line and the column otherwise.
+
+    Columns are found by name, in any order (``y,x,theta,t`` is the same motion as
+    ``t,x,y,theta``); ``columns`` lists them in the order of ``values``, always
+    ``t, x, y, theta`` first, then the velocities and accelerations when given. A UTF-8
+    byte-order mark before the header is accepted.
+    """
     path = Path(path)
     if path.is_dir():
         raise DualArmError(f"{path}: is a directory, not a reference file")
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             lines = [row for row in csv.reader(fh)]
     except FileNotFoundError:
         raise DualArmError(f"{path}: no such reference file") from None
@@ -54,17 +60,18 @@ def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[in
     numbered = [(i + 1, row) for i, row in enumerate(lines) if any(c.strip() for c in row)]
     if not numbered:
         raise DualArmError(f"{path}: empty file (expected a header line {','.join(POSE_COLUMNS)})")
-    columns = _header(path, [c.strip() for c in numbered[0][1]])
+    names = [c.strip() for c in numbered[0][1]]
+    columns = _header(f"{path}: line 1", names)
+    where = [names.index(c) for c in columns]  # position of each used column in a row
     rows = numbered[1:]
     if len(rows) < 2:
         raise DualArmError(f"{path}: needs at least 2 rows of samples, got {len(rows)}")
     values = np.empty((len(rows), len(columns)))
     for r, (line, row) in enumerate(rows):
-        if len(row) != len(columns):
-            raise DualArmError(
-                f"{path}: line {line}: expected {len(columns)} values, got {len(row)}"
-            )
-        for c, (name, text) in enumerate(zip(columns, row, strict=True)):
+        if len(row) != len(names):
+            raise DualArmError(f"{path}: line {line}: expected {len(names)} values, got {len(row)}")
+        for c, (name, i) in enumerate(zip(columns, where, strict=True)):
+            text = row[i]
             try:
                 v = float(text)
             except ValueError:
@@ -87,15 +94,15 @@ def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[in
     return columns, values, [line for line, _ in rows]
 
 
-def _header(path: Path, names: list[str]) -> list[str]:
+def _header(where: str, names: list[str]) -> list[str]:
+    """The columns the reference uses, in the canonical order (poses, velocities,
+    accelerations); DualArmError for an unknown, repeated or incomplete set of names."""
     known = (*POSE_COLUMNS, *VELOCITY_COLUMNS, *ACCELERATION_COLUMNS)
     for name in names:
         if name not in known:
-            raise DualArmError(
-                f"{path}: line 1: unknown column {name!r} (known: {', '.join(known)})"
-            )
+            raise DualArmError(f"{where}: unknown column {name!r} (known: {', '.join(known)})")
     if len(set(names)) != len(names):
-        raise DualArmError(f"{path}: line 1: a column appears twice in {','.join(names)}")
+        raise DualArmError(f"{where}: a column appears twice in {','.join(names)}")
     for group, needs in (
         (POSE_COLUMNS, ()),
         (VELOCITY_COLUMNS, ()),
@@ -104,23 +111,21 @@ def _header(path: Path, names: list[str]) -> list[str]:
         have = [c for c in group if c in names]
         if group is POSE_COLUMNS and len(have) < len(group):
             missing = ", ".join(c for c in group if c not in names)
-            raise DualArmError(f"{path}: line 1: missing column(s) {missing}")
+            raise DualArmError(f"{where}: missing column(s) {missing}")
         if have and len(have) < len(group):
             missing = ", ".join(c for c in group if c not in names)
             raise DualArmError(
-                f"{path}: line 1: {', '.join(have)} given without {missing} (give all of "
+                f"{where}: {', '.join(have)} given without {missing} (give all of "
                 f"{', '.join(group)} or none)"
             )
         if have and any(c not in names for c in needs):
-            raise DualArmError(
-                f"{path}: line 1: accelerations need the velocities {', '.join(needs)} too"
-            )
-    return names
+            raise DualArmError(f"{where}: accelerations need the velocities {', '.join(needs)} too")
+    return [c for c in known if c in names]
 
 
 def _from_array(values: np.ndarray, columns: list[str], label: str) -> Trajectory:
-    t = values[:, 0] - values[0, 0]
     col = {name: values[:, i] for i, name in enumerate(columns)}
+    t = col["t"] - col["t"][0]
     z = np.column_stack([col[c] for c in POSE_COLUMNS[1:]])
     if "dx" not in col:
         return from_samples(t, z, kind=label)
@@ -177,8 +182,17 @@ def reference_trajectory(
                 f"a reference array must have shape (N, 4), (N, 7) or (N, 10), got {values.shape}"
             )
         groups = (POSE_COLUMNS, VELOCITY_COLUMNS, ACCELERATION_COLUMNS)
-        cols = columns or [c for g in groups[: widths[values.shape[1]]] for c in g]
         name, first = "the reference array", "row 0"
+        if columns is None:
+            cols = [c for g in groups[: widths[values.shape[1]]] for c in g]
+        else:
+            given = [str(c).strip() for c in columns]
+            if len(given) != values.shape[1]:
+                raise DualArmError(
+                    f"{name}: {len(given)} column names for {values.shape[1]} columns"
+                )
+            cols = _header(f"{name}: columns", given)
+            values = values[:, [given.index(c) for c in cols]]
         if len(values) < 2 or not np.all(np.isfinite(values)):
             raise DualArmError(f"{name} needs at least 2 rows of finite numbers")
         if not np.all(np.diff(values[:, 0]) > 0):
