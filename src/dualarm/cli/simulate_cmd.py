@@ -48,6 +48,15 @@ def simulate(
             "(optional dx,dy,dtheta and ddx,ddy,ddtheta), interpolated by a C2 spline.",
         ),
     ] = None,
+    smooth: Annotated[
+        str | None,
+        typer.Option(
+            "--smooth",
+            help="With --reference: auto (default: dense samples at ordinary precision are "
+            "fitted by a smoothing spline to their printed digits), off (interpolate every "
+            "sample), or the poses' noise level [m, rad] to fit to.",
+        ),
+    ] = None,
     scenario: ScenarioOpt = "paper",
     t_end: Annotated[
         float | None,
@@ -79,7 +88,7 @@ def simulate(
 
     sc = load_scenario(scenario)
     loop = ClosedLoop(sc)
-    tr, label = _reference(sc, duration, trajectory, reference, seed, loop)
+    tr, label = _reference(sc, duration, trajectory, reference, seed, loop, smooth)
     T = tr.duration
     if t_end is not None and not (np.isfinite(t_end) and t_end >= tr.breaks[-1] - 1e-12):
         raise DualArmError(
@@ -146,17 +155,24 @@ def _reference(
     reference: Path | None,
     seed: int,
     closed_loop: Any,
+    smooth: str | None = None,
 ) -> tuple[Any, str]:
-    """The reference to run and its label, from exactly one of --duration and --reference."""
+    """The reference to run and its label, from exactly one of --duration and --reference;
+    a reference file's note on its fit (smoothed, or noisy derivatives) goes to stderr."""
     from dualarm.plan.optimize import reference_for
-    from dualarm.trajectory import reference_trajectory
+    from dualarm.trajectory.reference_file import reference_fit
 
     if (duration is None) == (reference is None):
         raise DualArmError("give exactly one of --duration T or --reference FILE.csv")
     if reference is not None:
         if kind is not None:
             raise DualArmError("--trajectory names a kind: leave it out with --reference")
-        return reference_trajectory(reference, sc), f"reference {reference.name}"
+        tr, fit = reference_fit(reference, sc, smooth=smooth or "auto")
+        if fit.note:
+            typer.echo(fit.note, err=True)
+        return tr, f"reference {reference.name}"
+    if smooth is not None:
+        raise DualArmError("--smooth applies to --reference FILE.csv only")
     kind = kind or "quintic"
     check_kind(kind)
     assert duration is not None

@@ -8,6 +8,10 @@ increasing and counted from the first row (the reference starts at t = 0).
 
 Interpolation, always C² (continuous acceleration, which the controller of eq. 12 feeds
 forward):
+- dense samples at ordinary precision (``smooth="auto"``, the default, when rounding to the
+  printed digits would put more than 0.1 % noise into the accelerations): a quintic smoothing
+  spline of the poses fitted to that precision (:mod:`dualarm.trajectory.smoothing`); any
+  derivative columns are then not used;
 - poses only: a cubic spline at rest at both ends (zero velocity, "clamped");
 - with velocities and accelerations: the quintic Hermite spline through all three
   (``scipy.interpolate.BPoly.from_derivatives``);
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +35,13 @@ import numpy as np
 from dualarm.errors import DualArmError
 from dualarm.scenario import Scenario
 from dualarm.trajectory.polynomial import Trajectory, from_samples
+from dualarm.trajectory.smoothing import (
+    RoundingNoise,
+    printed_quantum,
+    rounding_noise,
+    sample_sigma,
+    smoothing_fit,
+)
 
 POSE_COLUMNS = ("t", "x", "y", "theta")
 VELOCITY_COLUMNS = ("dx", "dy", "dtheta")
@@ -38,9 +50,40 @@ START_TOLERANCE = 1e-3
 """How far [m, m, rad] the reference's first pose may be from the scenario's task.start."""
 
 
-def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[int]]:
-    """(columns, values (N, C), the file's line number of each row) of a reference file,
-    validated; DualArmError naming the file, the line and the column otherwise.
+@dataclass(frozen=True, eq=False)
+class ReferenceSamples:
+    """A reference file's samples.
+
+    columns : the columns used, canonical order (t, x, y, theta, then any derivatives)
+    values : (N, C) their values in SI units
+    lines : (N,) the file's line number of each row
+    quanta : (N, 3) the value of the last printed digit of x, y, theta [m, m, rad]
+    """
+
+    columns: list[str]
+    values: np.ndarray
+    lines: list[int]
+    quanta: np.ndarray
+
+
+@dataclass(frozen=True)
+class ReferenceFit:
+    """How samples became a reference.
+
+    method : "interpolated" or "smoothed"
+    noise : the rounding noise of the poses (None for an array without a given noise level)
+    note : one line for the user (``note: ...`` when smoothed, ``warning: ...`` when an
+        interpolation's derivatives look like noise), or None
+    """
+
+    method: str
+    noise: RoundingNoise | None
+    note: str | None
+
+
+def read_reference_csv(path: str | Path) -> ReferenceSamples:
+    """The samples of a reference file, validated; DualArmError naming the file, the line and
+    the column otherwise.
 
     Columns are found by name, in any order (``y,x,theta,t`` is the same motion as
     ``t,x,y,theta``); ``columns`` lists them in the order of ``values``, always
@@ -67,6 +110,7 @@ def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[in
     if len(rows) < 2:
         raise DualArmError(f"{path}: needs at least 2 rows of samples, got {len(rows)}")
     values = np.empty((len(rows), len(columns)))
+    quanta = np.empty((len(rows), 3))
     for r, (line, row) in enumerate(rows):
         if len(row) != len(names):
             raise DualArmError(f"{path}: line {line}: expected {len(names)} values, got {len(row)}")
@@ -83,6 +127,8 @@ def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[in
             if not math.isfinite(v):
                 raise DualArmError(f"{path}: line {line}, column {name}: must be finite, got {v}")
             values[r, c] = v
+            if 1 <= c <= 3:
+                quanta[r, c - 1] = printed_quantum(text)
     t = values[:, 0]
     bad = np.flatnonzero(np.diff(t) <= 0)
     if len(bad):
@@ -91,7 +137,7 @@ def read_reference_csv(path: str | Path) -> tuple[list[str], np.ndarray, list[in
             f"{path}: line {line}, column t: times must increase strictly, got "
             f"{t[bad[0] + 1]:g} after {t[bad[0]]:g}"
         )
-    return columns, values, [line for line, _ in rows]
+    return ReferenceSamples(columns, values, [line for line, _ in rows], quanta)
 
 
 def _header(where: str, names: list[str]) -> list[str]:
@@ -153,27 +199,67 @@ def quintic_hermite(
     return Trajectory(kind, np.asarray(t, dtype=float).copy(), np.stack(pieces, axis=1))
 
 
+Smooth = str | float
+"""``"auto"`` (fit when the printed precision calls for it), ``"off"`` (interpolate) or the
+standard deviation of the poses' noise [m, rad] to fit to."""
+
+
+def parse_smooth(text: str | float) -> Smooth:
+    """``--smooth``: ``auto``, ``off`` or a noise level > 0 [m, rad]; DualArmError otherwise."""
+    if isinstance(text, str) and text.strip().lower() in ("auto", "off"):
+        return text.strip().lower()
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise DualArmError(
+            f"--smooth must be auto, off or the poses' noise level > 0 [m, rad], got {text!r}"
+        )
+    return value
+
+
 def reference_trajectory(
     source: str | Path | np.ndarray,
     scenario: Scenario | None = None,
     *,
     columns: list[str] | None = None,
+    smooth: Smooth = "auto",
 ) -> Trajectory:
-    """The C² reference through a file's (or an array's) samples.
+    """The C² reference through (or, for dense samples, fitted to) a file's or an array's
+    samples; :func:`reference_fit` also says how it was made."""
+    return reference_fit(source, scenario, columns=columns, smooth=smooth)[0]
+
+
+def reference_fit(
+    source: str | Path | np.ndarray,
+    scenario: Scenario | None = None,
+    *,
+    columns: list[str] | None = None,
+    smooth: Smooth = "auto",
+) -> tuple[Trajectory, ReferenceFit]:
+    """The C² reference of a file's (or an array's) samples, and how it was made.
 
     Parameters
     ----------
     source : a CSV path, or an array (N, 4), (N, 7) or (N, 10) with the columns t, x, y, theta
-        [, dx, dy, dtheta [, ddx, ddy, ddtheta]] (or those named by ``columns``)
+        [, dx, dy, dtheta [, ddx, ddy, ddtheta]] (or those named by ``columns``, any order)
     scenario : when given, the first pose must be its task.start within START_TOLERANCE
+    smooth : ``"auto"``: a file's dense samples at ordinary precision are fitted by a quintic
+        smoothing spline to their printed precision (:mod:`dualarm.trajectory.smoothing`),
+        others interpolated; ``"off"``: always interpolated; a number: fitted to that noise
+        level (standard deviation [m, m, rad] of the poses)
 
     Raises
     ------
     DualArmError (bad input) naming the file, the line and the column.
     """
+    smooth = parse_smooth(smooth)
+    quanta: np.ndarray | None = None
     if isinstance(source, str | Path):
-        cols, values, lines = read_reference_csv(source)
-        name, first = str(source), f"line {lines[0]}"
+        samples = read_reference_csv(source)
+        cols, values, quanta = samples.columns, samples.values, samples.quanta
+        name, first = str(source), f"line {samples.lines[0]}"
     else:
         values = np.asarray(source, dtype=float)
         widths = {4: 1, 7: 2, 10: 3}
@@ -199,7 +285,59 @@ def reference_trajectory(
             raise DualArmError(f"{name}: times (column t) must increase strictly")
     if scenario is not None:
         check_start(f"{name}: {first}", dict(zip(cols, values[0], strict=True)), scenario)
-    return _from_array(values, cols, "reference")
+    t = values[:, 0] - values[0, 0]
+    z = values[:, 1:4]
+    if isinstance(smooth, float):
+        sigma = np.full(z.shape, smooth)
+    elif quanta is not None:
+        sigma = sample_sigma(quanta)
+    else:
+        sigma = None
+    noise = None if sigma is None else rounding_noise(t, z, np.median(sigma, axis=0))
+    fit = smooth == "auto" and noise is not None and noise.dense
+    if isinstance(smooth, float) or fit:
+        assert sigma is not None and noise is not None
+        knots, zk, zdk, zddk = smoothing_fit(t, z, sigma)
+        reference = quintic_hermite(knots, zk, zdk, zddk, kind="reference")
+        return reference, ReferenceFit(
+            "smoothed", noise, _smoothed_note(name, t, noise, cols, not isinstance(smooth, float))
+        )
+    note = None
+    if noise is not None and noise.noisy and quanta is not None:
+        note = (
+            f"warning: {name}: the interpolated accelerations are mostly rounding noise "
+            f"({_noise_text(t, noise)}): leave --smooth at auto to fit the samples instead"
+        )
+    return _from_array(values, cols, "reference"), ReferenceFit("interpolated", noise, note)
+
+
+def _noise_text(t: np.ndarray, noise: RoundingNoise, printed: bool = True) -> str:
+    """'0.71 m/s² in x, 629 % of its range / T², from values printed to 1e-06 at 1000 Hz'"""
+    k = noise.worst
+    unit = "rad/s²" if k == 2 else "m/s²"
+    rate = 1.0 / float(np.median(np.diff(t)))
+    source = (
+        f"values printed to {math.sqrt(12.0) * noise.sigma[k]:.3g}"
+        if printed
+        else f"noise {noise.sigma[k]:.3g}"
+    )
+    return (
+        f"{noise.acceleration[k]:.2g} {unit} in {POSE_COLUMNS[k + 1]}, "
+        f"{100 * noise.ratios[k]:.3g} % of its range / T², from {source} at {rate:.4g} Hz"
+    )
+
+
+def _smoothed_note(
+    name: str, t: np.ndarray, noise: RoundingNoise, cols: list[str], printed: bool
+) -> str:
+    unused = [c for c in cols if c not in POSE_COLUMNS]
+    what = "the poses' printed precision" if printed else "the given noise level"
+    return (
+        f"note: {name}: fitted a smoothing spline to {what}: an interpolation's "
+        f"accelerations would carry {_noise_text(t, noise, printed)}"
+        + (f"; the columns {','.join(unused)} are not used" if unused else "")
+        + " (--smooth off interpolates)"
+    )
 
 
 def check_start(where: str, first: dict[str, float], scenario: Scenario) -> None:
