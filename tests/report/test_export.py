@@ -160,14 +160,16 @@ def test_rollout_csv(tmp_path, short_rollout):
     header = lines[0].split(",")
     assert header == rollout_columns()
     assert len(set(header)) == len(header) == 42
-    for name in ("t", "theta_ref", "q11", "q23", "qd21", "tau13", "tau_applied23", "fx1", "m2"):
+    # the exported plan's naming (q_i_j), one naming for --csv and --export (issue 19, item 3)
+    for name in ("t", "theta_ref", "q_1_1", "q_2_3", "dq_2_1", "tau_1_3", "tau_applied_2_3"):
         assert name in header
-    assert header[-5:] == ["f1", "lambda1", "f2", "lambda2", "V"]
+    assert "fx_1" in header and "m_2" in header
+    assert header[-5:] == ["f_1", "lambda_1", "f_2", "lambda_2", "V"]
     assert len(lines) == 1 + len(ro.t)
     data = np.genfromtxt(path, delimiter=",", skip_header=1)
     np.testing.assert_allclose(data[:, 0], ro.t, rtol=1e-9)
-    np.testing.assert_allclose(data[:, header.index("q21")], ro.q[:, 3], rtol=1e-8)
-    np.testing.assert_allclose(data[:, header.index("lambda2")], ro.contact[:, 1, 1], rtol=1e-8)
+    np.testing.assert_allclose(data[:, header.index("q_2_1")], ro.q[:, 3], rtol=1e-8)
+    np.testing.assert_allclose(data[:, header.index("lambda_2")], ro.contact[:, 1, 1], rtol=1e-8)
 
 
 def _figure() -> Figure:

@@ -10,7 +10,6 @@ import typer
 from dualarm.cli.common import (
     EXIT_CODES,
     DebugOpt,
-    KindOpt,
     ScenarioOpt,
     app,
     check_kind,
@@ -24,9 +23,32 @@ from dualarm.cli.output import say
 @guarded
 def robustness(
     duration: Annotated[
-        float, typer.Option("--duration", "-T", help="Motion time T_f in seconds.")
-    ],
-    trajectory: KindOpt = "quintic",
+        float | None, typer.Option("--duration", "-T", help="Motion time T_f in seconds.")
+    ] = None,
+    trajectory: Annotated[
+        str | None,
+        typer.Option(
+            "--trajectory",
+            "-t",
+            help="Trajectory kind with --duration: cubic, quintic (default), topp, spline, free.",
+        ),
+    ] = None,
+    plan: Annotated[
+        Path | None,
+        typer.Option(
+            "--plan",
+            help="Re-check a plan as it is: the CSV of optimize --export / simulate --export "
+            "(a robust plan included), or any reference file of simulate --reference.",
+        ),
+    ] = None,
+    from_json: Annotated[
+        Path | None,
+        typer.Option(
+            "--from",
+            help="Re-check the reference of an optimize --json result (cubic and quintic: "
+            "the JSON carries their coefficients; other kinds: use --plan).",
+        ),
+    ] = None,
     scenario: ScenarioOpt = "paper",
     samples: Annotated[
         int | None,
@@ -53,10 +75,12 @@ def robustness(
     on bad input (a scenario without an uncertainty section included).
 
     cubic/quintic: the polynomial of duration T; topp, spline, free: the kind's optimised
-    nominal reference stretched in time to T, as in simulate (a robust topp or spline plan
-    has a shape of its own, validated by optimize --robust itself).
+    nominal reference stretched in time to T, as in simulate. A robust topp or spline plan has
+    a shape of its own: re-check it as it is with --plan FILE.csv (its exported plan).
     """
     import dataclasses
+
+    import numpy as np
 
     from dualarm.errors import DualArmError
     from dualarm.plan.montecarlo import monte_carlo
@@ -65,6 +89,18 @@ def robustness(
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
 
+    options = (("--duration", duration), ("--plan", plan), ("--from", from_json))
+    given = [o for o, v in options if v is not None]
+    if len(given) != 1:
+        raise DualArmError(
+            "give exactly one of --duration T, --plan FILE.csv or --from RESULT.json"
+            + (f" (got {' and '.join(given)})" if given else "")
+        )
+    if trajectory is not None and duration is None:
+        raise DualArmError(
+            f"--trajectory names a kind for --duration: leave it out with {given[0]}"
+        )
+    trajectory = trajectory or "quintic"
     check_kind(trajectory)
     sc = load_scenario(scenario)
     spec = require_uncertainty(sc, "dualarm robustness")
@@ -74,7 +110,12 @@ def robustness(
         if seed < 0:
             raise DualArmError(f"--seed must be >= 0, got {seed}")
         sc = sc.replace(uncertainty=dataclasses.replace(spec, seed=seed))
-    tr = reference_for(sc, trajectory, duration)
+    if duration is not None:
+        if not (np.isfinite(duration) and duration > 0):
+            raise DualArmError(f"--duration must be a finite number > 0 s, got {duration:g}")
+        tr = reference_for(sc, trajectory, duration)
+    else:
+        tr, trajectory = _given_motion(sc, plan, from_json)
     mc = monte_carlo(sc, tr, samples, kind=trajectory, envelope=plots is not None)
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
@@ -85,6 +126,25 @@ def robustness(
         say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
     if mc.violations:
         raise typer.Exit(1)
+
+
+def _given_motion(sc: Any, plan: Path | None, from_json: Path | None) -> tuple[Any, str]:
+    """(the reference, its label) of --plan or --from."""
+    import numpy as np
+
+    from dualarm.trajectory.reference_file import check_start, reference_fit
+    from dualarm.trajectory.result_file import result_trajectory
+
+    if plan is not None:
+        tr, fit = reference_fit(plan, sc)
+        if fit.note:
+            typer.echo(fit.note, err=True)
+        return tr, "plan"
+    assert from_json is not None, "one of --plan and --from is given"
+    tr, kind = result_trajectory(from_json)
+    z0 = tr.evaluate(np.array([tr.t0]))[0][0]
+    check_start(f"{from_json}", dict(zip(("x", "y", "theta"), z0, strict=True)), sc)
+    return tr, kind
 
 
 def _print(mc: Any) -> None:

@@ -210,7 +210,8 @@ def save_figure_atomic(fig: Figure, path: PathLike, dpi: int = 120) -> Path:
 
 # ---- the rollout table ----------------------------------------------------------------------
 def _joint_names(prefix: str) -> list[str]:
-    return [f"{prefix}{arm}{joint}" for arm in (1, 2) for joint in (1, 2, 3)]
+    """``prefix_i_j`` for arm i and joint j, the naming of the exported plan (DESIGN.md §10)."""
+    return [f"{prefix}_{arm}_{joint}" for arm in (1, 2) for joint in (1, 2, 3)]
 
 
 def rollout_columns() -> list[str]:
@@ -224,19 +225,19 @@ def rollout_columns() -> list[str]:
         "y_ref",
         "theta_ref",
         *_joint_names("q"),
-        *_joint_names("qd"),
+        *_joint_names("dq"),
         *_joint_names("tau"),
         *_joint_names("tau_applied"),
-        "fx1",
-        "fy1",
-        "m1",
-        "fx2",
-        "fy2",
-        "m2",
-        "f1",
-        "lambda1",
-        "f2",
-        "lambda2",
+        "fx_1",
+        "fy_1",
+        "m_1",
+        "fx_2",
+        "fy_2",
+        "m_2",
+        "f_1",
+        "lambda_1",
+        "f_2",
+        "lambda_2",
         "V",
     ]
 
@@ -268,11 +269,11 @@ def rollout_csv(rollout: Rollout, path: PathLike) -> Path:
     """Write a rollout as CSV, one row per sample.
 
     Columns (SI units): t [s]; x, y [m], theta [rad] the object pose; x_ref, y_ref, theta_ref
-    its reference; q11..q23 joint angles [rad] (q<arm><joint>); qd11..qd23 joint velocities
-    [rad/s]; tau11..tau23 controller output [N m]; tau_applied11..tau_applied23 the torque the
-    actuators applied [N m]; fx1, fy1 [N], m1 [N m] (and fx2, fy2, m2) each arm's wrench on
-    the object in the base frame; f1, lambda1 (f2, lambda2) [N] the same resolved at the
-    contact: normal (positive pushes into the object) and tangential (along the normal turned
+    its reference; q_1_1..q_2_3 joint angles [rad] (q_<arm>_<joint>, the naming of the
+    exported plan); dq_1_1..dq_2_3 joint velocities [rad/s]; tau_1_1..tau_2_3 controller
+    output [N m]; tau_applied_1_1..tau_applied_2_3 the torque the actuators applied [N m];
+    fx_1, fy_1 [N], m_1 [N m] (and fx_2, fy_2, m_2) each arm's wrench on the object in the
+    base frame; f_1, lambda_1 (f_2, lambda_2) [N] the same resolved at the contact: normal (positive pushes into the object) and tangential (along the normal turned
     by +90°); V [J] the Lyapunov function of eq. 13.
     """
     header, rows = rollout_table(rollout)

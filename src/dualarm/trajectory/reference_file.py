@@ -18,6 +18,10 @@ forward):
 - with velocities only: the same, with accelerations from a cubic spline through the
   velocities.
 
+The other columns of an exported plan (``q_i_j``, ``dq_i_j``, ``ddq_i_j``, ``tau_i_j``,
+``fint_i_fx|fy|m``: :data:`EXPORTED_COLUMN`) are accepted and not used: the reference is the
+object motion, the joint reference and torque follow from it. Any other name is an error.
+
 Every mistake is one line naming the file, the line (the header is line 1) and the column.
 With a scenario, the first pose must be its task's start within :data:`START_TOLERANCE`: the
 robot starts there, so a reference that starts elsewhere would be a step, not a motion.
@@ -27,6 +31,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,6 +51,9 @@ from dualarm.trajectory.smoothing import (
 POSE_COLUMNS = ("t", "x", "y", "theta")
 VELOCITY_COLUMNS = ("dx", "dy", "dtheta")
 ACCELERATION_COLUMNS = ("ddx", "ddy", "ddtheta")
+EXPORTED_COLUMN = re.compile(r"(?:q|dq|ddq|tau)_[12]_[123]|fint_[12]_(?:fx|fy|m)")
+"""The other columns of an exported plan (DESIGN.md §10, §13: joint reference, feed-forward
+torque, internal wrench): accepted and not used, so that an exported plan reads as it is."""
 START_TOLERANCE = 1e-3
 """How far [m, m, rad] the reference's first pose may be from the scenario's task.start."""
 
@@ -145,8 +153,11 @@ def _header(where: str, names: list[str]) -> list[str]:
     accelerations); DualArmError for an unknown, repeated or incomplete set of names."""
     known = (*POSE_COLUMNS, *VELOCITY_COLUMNS, *ACCELERATION_COLUMNS)
     for name in names:
-        if name not in known:
-            raise DualArmError(f"{where}: unknown column {name!r} (known: {', '.join(known)})")
+        if name not in known and not EXPORTED_COLUMN.fullmatch(name):
+            raise DualArmError(
+                f"{where}: unknown column {name!r} (known: {', '.join(known)}, and the "
+                "q_i_j, dq_i_j, ddq_i_j, tau_i_j, fint_i_fx|fy|m of an exported plan, not used)"
+            )
     if len(set(names)) != len(names):
         raise DualArmError(f"{where}: a column appears twice in {','.join(names)}")
     for group, needs in (
