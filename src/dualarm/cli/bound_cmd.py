@@ -43,6 +43,7 @@ def bound(
 ) -> None:
     """Time-optimal bound along the same straight path (toppra: joint torque and velocity
     limits, inverse dynamics): no time law on this path can be faster."""
+    from dualarm.cli.checks import check_statics
     from dualarm.plan.bound import closed_loop_check, time_optimal_bound
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
@@ -50,6 +51,7 @@ def bound(
     if grid < 10:
         raise DualArmError(f"--grid must be at least 10, got {grid}")
     sc = load_scenario(scenario)
+    check_statics(sc)
     b = time_optimal_bound(sc, grid_points=grid)
     say(
         f"{sc.name}: time-optimal bound T = {b.duration:.6f} s  ({b.grid_points} grid "

@@ -102,6 +102,7 @@ def optimize(
     --robust."""
     import numpy as np
 
+    from dualarm.cli.checks import check_outputs, check_statics
     from dualarm.report.export import write_json_atomic
     from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
@@ -114,7 +115,9 @@ def optimize(
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
+    check_outputs(json_path, export, plots=plots)
     sc = load_scenario(scenario)
+    check_statics(sc, trajectory)
     res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
     for n in res.notes:
         if n.startswith("warning: "):

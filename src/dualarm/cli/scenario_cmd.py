@@ -40,10 +40,14 @@ def scenario_check(
     debug: DebugOpt = False,
 ) -> None:
     """Validate a scenario: schema, values, and that the straight path from start to goal is
-    reachable, away from singularities (exit 2 otherwise) and inside the joint limits (exit 1)."""
+    reachable, away from singularities (exit 2 otherwise), inside the joint limits (exit 1), and
+    that the robot can hold the object still at the start, the goal and along the path, its
+    gravity torque with the object's weight inside torque_max (exit 1)."""
+    from dualarm.cli.checks import check_statics
     from dualarm.plan.problem import check_path
     from dualarm.scenario import load_scenario
 
     sc = load_scenario(scenario or path)
     check_path(sc)
+    check_statics(sc)
     say(f"{sc.source}: ok ({sc.name})")

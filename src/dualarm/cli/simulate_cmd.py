@@ -81,11 +81,13 @@ def simulate(
     cubic/quintic: the polynomial of duration T. topp, spline, free: the kind's optimised,
     closed-loop-verified reference (planned first: seconds for topp, up to a minute for
     spline) stretched in time to T, exactly."""
+    from dualarm.cli.checks import check_outputs
     from dualarm.cli.progress import LONG_SIMULATION_STEPS, spinner
     from dualarm.scenario import load_scenario
     from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
 
+    check_outputs(json_path, csv_path, export, plots=plots)
     sc = load_scenario(scenario)
     loop = ClosedLoop(sc)
     tr, label = _reference(sc, duration, trajectory, reference, seed, loop, smooth)

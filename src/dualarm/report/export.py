@@ -32,6 +32,7 @@ PathLike = str | os.PathLike[str]
 
 __all__ = [
     "atomic_path",
+    "check_writable",
     "ensure_dir",
     "jsonable",
     "rollout_columns",
@@ -83,6 +84,39 @@ def ensure_dir(path: PathLike) -> Path:
     if problem is not None:
         raise OutputError(f"cannot use output directory {p}: {problem}")
     return p
+
+
+def check_writable(path: PathLike, *, directory: bool = False) -> Path:
+    """Check, before any work, that ``path`` can be written later: a file whose directory
+    takes a new file (probed by creating and removing an empty hidden one, which catches
+    /proc, read-only mounts and permissions alike), or with ``directory`` a directory (created
+    when missing) that does.
+
+    Raises
+    ------
+    OutputError naming the path and the reason.
+    """
+    target = Path(path)
+    if directory:
+        folder = ensure_dir(target)
+        what = f"cannot use output directory {target}"
+    else:
+        if target.is_dir():
+            raise OutputError(f"cannot write {target}: it is a directory")
+        folder = target.parent
+        problem = _dir_problem(folder)
+        if problem is not None:
+            raise OutputError(f"cannot write {target}: {problem}")
+        what = f"cannot write {target}"
+    probe = folder / f".dualarm-probe.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as exc:
+        raise OutputError(f"{what}: {_reason(exc)}") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        probe.unlink()
+    return target
 
 
 @contextlib.contextmanager
