@@ -33,6 +33,25 @@ TRAINING, VALIDATION, SHAPING = 0, 1, 2
 the plants a robust topp or spline learns its shape from (independent of the other two)."""
 SETTINGS = ("samples", "validation", "confidence", "seed")
 DEFAULTS: dict[str, Any] = {"samples": 200, "validation": 1000, "confidence": 0.999, "seed": 0}
+MAX_SAMPLES = 100_000
+"""The most plants ``samples``, ``validation`` (and ``robustness --samples``) may ask for: each
+is one closed-loop simulation per checked duration and one plant model in memory."""
+ROLLOUT_SECONDS = 5e-3
+"""About one closed-loop simulation of a 2-s motion on one core [s], for the estimates."""
+
+
+def samples_estimate(count: int) -> str:
+    """'1,000,000,000 plants: about 58 days of simulation per checked duration on one core'"""
+    seconds = count * ROLLOUT_SECONDS
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return (
+                f"{count:,} plants: about {seconds / size:.3g} {unit} of simulation per "
+                "checked duration on one core"
+            )
+    return f"{count:,} plants: about {seconds:.3g} s of simulation per checked duration"
+
+
 NO_DISTRIBUTION = {
     "noise_seed": "cannot carry a distribution: every sample draws its own noise seed",
     "torque_saturation": "is a switch, not a number: it cannot carry a distribution",
@@ -176,6 +195,12 @@ def parse_uncertainty(
         if v < (1 if k == "samples" else 0):
             rng_text = "> 0" if k == "samples" else ">= 0"
             raise ScenarioError(src, f"uncertainty.{k}", f"must be {rng_text}, got {v}")
+        if k != "seed" and v > MAX_SAMPLES:
+            raise ScenarioError(
+                src,
+                f"uncertainty.{k}",
+                f"must be at most {MAX_SAMPLES:,} (the cap), got {samples_estimate(v)}",
+            )
     c = settings["confidence"]
     if not _is_number(c) or not 0.0 < c < 1.0:
         raise ScenarioError(

@@ -30,6 +30,12 @@ def closed_loop_text(chk: dict[str, Any]) -> str:
     return f"max |τ|/τmax = {ratio:.4f} (within the limit, {100 * (1 - ratio):.2f} % to spare)"
 
 
+MAX_GRID = 100_000
+"""The most toppra grid points ``bound --grid`` takes (about 0.23 GB; the default is 1000)."""
+GRID_POINT_BYTES = 2300
+"""About what toppra holds per grid point [bytes] (1e7 points were killed at 23 GB)."""
+
+
 @app.command(epilog=EXIT_CODES)
 @guarded
 def bound(
@@ -50,6 +56,11 @@ def bound(
 
     if grid < 10:
         raise DualArmError(f"--grid must be at least 10, got {grid}")
+    if grid > MAX_GRID:
+        raise DualArmError(
+            f"--grid must be at most {MAX_GRID:,} (the cap), got {grid:,}: toppra holds about "
+            f"{GRID_POINT_BYTES / 1024:.3g} kB per grid point, {grid * GRID_POINT_BYTES / 1e9:.3g} GB"
+        )
     sc = load_scenario(scenario)
     check_statics(sc)
     b = time_optimal_bound(sc, grid_points=grid)

@@ -88,6 +88,7 @@ def robustness(
     from dualarm.plan.plants import require_uncertainty
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
+    from dualarm.uncertainty import MAX_SAMPLES, samples_estimate
 
     options = (("--duration", duration), ("--plan", plan), ("--from", from_json))
     given = [o for o, v in options if v is not None]
@@ -106,6 +107,10 @@ def robustness(
     spec = require_uncertainty(sc, "dualarm robustness")
     if samples is not None and samples < 1:
         raise DualArmError(f"--samples must be >= 1, got {samples}")
+    if samples is not None and samples > MAX_SAMPLES:
+        raise DualArmError(
+            f"--samples must be at most {MAX_SAMPLES:,} (the cap), got {samples_estimate(samples)}"
+        )
     if seed is not None:
         if seed < 0:
             raise DualArmError(f"--seed must be >= 0, got {seed}")

@@ -11,6 +11,16 @@ import typer
 from dualarm.cli.common import DebugOpt, app, guarded
 
 
+def available_cores() -> int:
+    """The CPU cores this process may run on (its affinity; os.cpu_count() elsewhere)."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
 @app.command()
 @guarded
 def sweep(
@@ -57,6 +67,13 @@ def sweep(
         raise DualArmError("--workers applies to the local cluster only, not with --scheduler")
     if workers is not None and workers < 1:
         raise DualArmError(f"--workers must be >= 1, got {workers}")
+    cores = available_cores()
+    if workers is not None and workers > cores:
+        raise DualArmError(
+            f"--workers must be at most {cores}, the CPU cores this process may use, got "
+            f"{workers}: each worker is one process with one thread, more only compete for the "
+            "cores (and each holds its own compiled kernels)"
+        )
     parsed = load_sweep_spec(spec)  # a bad spec stops here, before any cluster starts
     with _ProgressBar() as tell:
         res = run_sweep(parsed, out=out, workers=workers, scheduler=scheduler, on_progress=tell)
