@@ -155,9 +155,13 @@ def test_animate_arguments(tmp_path):
     assert r.exit_code == 0 and gif.stat().st_size > 1000
 
 
-def test_debug_shows_traceback(tmp_path):
+def test_debug_shows_traceback_and_keeps_exit_2(tmp_path):
+    # issue 19, item 15: the traceback first, then the same one-line error and exit code
     r = runner.invoke(app, ["simulate", "-T", "-1", "--debug"])
-    assert r.exit_code != 0 and isinstance(r.exception, dualarm.DualArmError)
+    assert r.exit_code == 2, r.output
+    assert r.stderr.startswith("Traceback (most recent call last):")
+    assert "dualarm.errors.DualArmError: --duration must be" in r.stderr
+    assert r.stderr.strip().splitlines()[-1].startswith("dualarm: error: --duration must be")
 
 
 def test_interrupt_exits_130_and_leaves_no_partial_files(tmp_path):

@@ -3,13 +3,15 @@
 Thin by design: parse, load the scenario, call the library, write outputs, map errors to exit
 codes (0 success, 1 no feasible answer or a run that breaks a limit, 2 bad input, 3 a bug, 130
 interrupted; :data:`dualarm.cli.usage.EXIT_CODES`). Errors are one line on stderr, usage errors
-included (:class:`dualarm.cli.usage.OneLineErrors`); ``--debug`` shows the traceback.
+included (:class:`dualarm.cli.usage.OneLineErrors`); ``--debug`` prints the traceback first
+and keeps the exit code.
 """
 
 from __future__ import annotations
 
 import functools
 import re
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
@@ -92,15 +94,15 @@ def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
             typer.echo("dualarm: interrupted", err=True)
             raise typer.Exit(130) from None
         except DualArmError as exc:
-            if debug:
-                raise
+            if debug:  # the traceback, and still the documented exit code (2 for bad input)
+                traceback.print_exc()
             _fail(str(exc), exc.exit_code)
         except Exception as exc:
             if _interrupted(exc):  # Ctrl-C while an extension module initialised
                 typer.echo("dualarm: interrupted", err=True)
                 raise typer.Exit(130) from None
             if debug:
-                raise
+                traceback.print_exc()
             _fail(
                 f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the "
                 "traceback)",

@@ -54,6 +54,9 @@ ACCELERATION_COLUMNS = ("ddx", "ddy", "ddtheta")
 EXPORTED_COLUMN = re.compile(r"(?:q|dq|ddq|tau)_[12]_[123]|fint_[12]_(?:fx|fy|m)")
 """The other columns of an exported plan (DESIGN.md §10, §13: joint reference, feed-forward
 torque, internal wrench): accepted and not used, so that an exported plan reads as it is."""
+MIN_STEPS = 10
+"""Fewest simulation steps (of the scenario's simulation.dt) a reference may span, as a
+``--duration`` (``dualarm simulate``)."""
 START_TOLERANCE = 1e-3
 """How far [m, m, rad] the reference's first pose may be from the scenario's task.start."""
 
@@ -296,6 +299,13 @@ def reference_fit(
             raise DualArmError(f"{name}: times (column t) must increase strictly")
     if scenario is not None:
         check_start(f"{name}: {first}", dict(zip(cols, values[0], strict=True)), scenario)
+        dt = scenario.simulation.dt
+        span = float(values[-1, 0] - values[0, 0])
+        if span < MIN_STEPS * dt:
+            raise DualArmError(
+                f"{name}: the reference lasts {span:g} s, shorter than {MIN_STEPS} simulation "
+                f"steps of simulation.dt = {dt:g} s (as a --duration must be)"
+            )
     t = values[:, 0] - values[0, 0]
     z = values[:, 1:4]
     if isinstance(smooth, float):
