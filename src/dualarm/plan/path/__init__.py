@@ -1,0 +1,1 @@
+"""Planning along the task's straight path (the path LPs)."""
