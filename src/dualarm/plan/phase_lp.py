@@ -21,6 +21,13 @@ learned from the closed loop (:mod:`dualarm.plan.topp`).
 The LP's answer is converted to a reference by :func:`~dualarm.trajectory.timelaw.hermite_time_law`
 on the same grid, each segment lasting ∫ ds / √x (Gauss-Legendre); the profile's duration is
 their sum, exactly that reference's.
+
+With ``distribution="optimal"`` (DESIGN.md §13) every grid point m also carries λ_m ∈ R³, the
+internal contact wrench of :mod:`dualarm.plan.path.distribution` (arm 1's, in the object
+frame), and the torque rows become lower <= a x'/2 + b x + c + M(s_m) λ_m <= upper with
+M = J_Bᵀ N(θ): spline coefficients and λ are solved together (λ_m is free where no row of
+point m is active; every grid point's torques are checked with it). ``"min_norm"`` (the
+default) is the LP above, unchanged.
 Units: s, N m, rad/s.
 """
 
@@ -60,6 +67,10 @@ class PhaseProfile:
     knots: np.ndarray
     coefficients: np.ndarray
     s: np.ndarray
+    internal: np.ndarray | None = None
+    """(M, 3) λ at the grid points (``distribution="optimal"``), else None."""
+    internal_wrench: np.ndarray | None = None
+    """(M, 2, 3) F_int per arm (f_x, f_y, m) in the object frame [N, N, N m], or None."""
 
     def _spline(self, nu: int = 0) -> np.ndarray:
         from scipy.interpolate import BSpline
@@ -129,6 +140,7 @@ class PathLP:
     ----------
     closed_loop : its model (the controller's) gives the inverse dynamics
     weights : (grid,) positive weights of x in the objective; default 1
+    distribution : "min_norm" (the paper's E⁺) or "optimal" (λ free at every grid point)
     """
 
     def __init__(
@@ -137,9 +149,14 @@ class PathLP:
         grid: int = GRID,
         intervals: int = INTERVALS,
         weights: np.ndarray | None = None,
+        distribution: str = "min_norm",
     ) -> None:
         from scipy import sparse
         from scipy.interpolate import BSpline
+
+        if distribution not in ("min_norm", "optimal"):
+            raise DualArmError(f"distribution must be min_norm or optimal, got {distribution!r}")
+        self.distribution = distribution
 
         if int(grid) < 4 * int(intervals) or int(intervals) < 2:
             raise DualArmError(
@@ -159,6 +176,20 @@ class PathLP:
         B, dB = sparse.csr_matrix(Bd), sparse.csr_matrix(dBd)
         rows = [sparse.diags(0.5 * a[:, j]) @ dB + sparse.diags(b[:, j]) @ B for j in range(6)]
         torque = sparse.vstack(rows).tocsr()  # (6 M, n): joint-major
+        self._n = n
+        self._basis: np.ndarray | None = None
+        if distribution == "optimal":
+            from dualarm.plan.path.distribution import internal_torque_map
+
+            Mi, self._basis = internal_torque_map(closed_loop.model, self.s)
+            m = len(self.s)
+            r = (np.arange(6)[:, None, None] * m + np.arange(m)[None, :, None]).repeat(3, 2)
+            c = np.broadcast_to(3 * np.arange(m)[None, :, None] + np.arange(3), r.shape)
+            lam = sparse.csr_matrix(
+                (np.moveaxis(Mi, 1, 0).ravel(), (r.ravel(), c.ravel())), shape=(6 * m, 3 * m)
+            )
+            torque = sparse.hstack([torque, lam]).tocsr()
+            B = sparse.hstack([B, sparse.csr_matrix((m, 3 * m))]).tocsr()
         self._A = sparse.vstack([torque, -torque, B]).tocsr()  # upper, lower, velocity rows
         grid_of_row = np.arange(self._A.shape[0]) % len(self.s)
         self._active = np.flatnonzero(grid_of_row % SUBSAMPLE == 0)
@@ -168,6 +199,8 @@ class PathLP:
         w = np.ones(len(self.s)) if weights is None else np.asarray(weights, dtype=float)
         self._objective = -(B.T @ w)
         self._bounds = [(0.0, 0.0)] + [(0.0, None)] * (n - 2) + [(0.0, 0.0)]
+        if distribution == "optimal":
+            self._bounds += [(None, None)] * (3 * len(self.s))
 
     def solve(self, upper: np.ndarray, lower: np.ndarray) -> PhaseProfile:
         """The profile under lower <= τ <= upper, (M, 6) each [N m] (or (6,)); InfeasibleError
@@ -206,7 +239,12 @@ class PathLP:
         else:
             raise InfeasibleError("the smooth time law's LP did not settle its constraints")
         self._active = active
-        prof = PhaseProfile(self.knots, np.maximum(res.x, 0.0), self.s)
+        if self.distribution == "min_norm":
+            prof = PhaseProfile(self.knots, np.maximum(res.x, 0.0), self.s)
+        else:
+            lam = res.x[self._n :].reshape(-1, 3)
+            wrench = (self._basis @ lam[..., None])[..., 0].reshape(-1, 2, 3)
+            prof = PhaseProfile(self.knots, np.maximum(res.x[: self._n], 0.0), self.s, lam, wrench)
         if not np.all(prof.sd[1:-1] > 0):
             raise InfeasibleError("the smooth time law stops inside the path (ṡ = 0)")
         return prof

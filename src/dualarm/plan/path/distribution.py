@@ -74,6 +74,7 @@ __all__ = [
     "PathSamples",
     "distributed_polynomial_optimum",
     "distributed_time_optimal",
+    "internal_torque_map",
     "internal_wrench_basis",
     "object_to_base",
     "sample_path",
@@ -1043,3 +1044,16 @@ def distributed_polynomial_optimum(
         wall_time=time.perf_counter() - t0,
         grasp=grasp,
     )
+
+
+def internal_torque_map(system: DualArmSystem, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(M (n, 6, 3) = J_Bᵀ N(θ), N_obj (6, 3)) at the straight path's points s (n,): the joint
+    torques [N m] per unit λ (arm 1's internal wrench in the object frame), for the phase LP
+    (:class:`~dualarm.plan.phase_lp.PathLP` with ``distribution="optimal"``)."""
+    sc = system.scenario
+    z0 = as_array(sc.task.start)
+    z = z0 + np.asarray(s, dtype=float)[:, None] * (as_array(sc.task.goal) - z0)
+    q = system.joint_angles(z)
+    basis = internal_wrench_basis(system)
+    _, M, _ = _internal_maps(system, z, q, basis)
+    return M, basis
