@@ -177,7 +177,8 @@ class PathSamples:
     internal-wrench torques; V (n, 6) [rad] of q̇ = V ṡ; wrench_a, wrench_b, wrench_c (n, 6) the
     minimum-norm contact wrench's coefficients in the base frame; contact_a, contact_b,
     contact_c (n, 2, 3) the same in each arm's contact frame (f, t, m); contact_lam (n, 2, 3, 3)
-    the contact-frame wrench per unit λ; rotation (n, 6, 6) object to base frame; basis N_obj.
+    the contact-frame wrench per unit λ; rotation (n, 6, 6) object to base frame; basis N_obj;
+    x_velocity (n,) the velocity limit on ṡ².
     """
 
     s: np.ndarray
@@ -197,14 +198,8 @@ class PathSamples:
     contact_lam: np.ndarray
     rotation: np.ndarray
     basis: np.ndarray
-
-    @property
-    def x_velocity(self) -> np.ndarray:
-        """(n,) the velocity limit on x = ṡ²: min_j (q̇max_j / |V_j|)², capped at X_CAP."""
-        return self._xv
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_xv", np.full(len(self.s), X_CAP))
+    x_velocity: np.ndarray
+    """(n,) the velocity limit on x = ṡ²: min_j (q̇max_j / |V_j|)² [1/s²], capped at X_CAP."""
 
 
 def _internal_maps(
@@ -240,7 +235,9 @@ def sample_path(system: DualArmSystem, s: np.ndarray) -> PathSamples:
     basis = internal_wrench_basis(system)
     R6, M, Klam = _internal_maps(system, z, q, basis)
     cf = system.contact_frame_wrenches
-    out = PathSamples(
+    with np.errstate(divide="ignore"):
+        xv = np.minimum(np.min((system.limits[2] / np.abs(V)) ** 2, axis=1), X_CAP)
+    return PathSamples(
         s=s,
         z=z,
         q=q,
@@ -258,11 +255,8 @@ def sample_path(system: DualArmSystem, s: np.ndarray) -> PathSamples:
         contact_lam=Klam,
         rotation=R6,
         basis=basis,
+        x_velocity=xv,
     )
-    with np.errstate(divide="ignore"):
-        xv = np.min((system.limits[2] / np.abs(V)) ** 2, axis=1)
-    object.__setattr__(out, "_xv", np.minimum(xv, X_CAP))
-    return out
 
 
 # ------------------------------------------------------------------------- constraint rows
@@ -280,6 +274,11 @@ class _Rows:
         if kind == "torque":
             return f"torque of arm {arm} joint {comp} ({side} limit)"
         return f"grasp {comp} of arm {arm} ({side})"
+
+
+def _unit(rows: _Rows, r: int) -> str:
+    kind, _, comp, _ = rows.labels[r]
+    return "N m" if kind == "torque" or comp == "moment" else "N"
 
 
 def _limit_arrays(
@@ -570,9 +569,7 @@ class _Stages:
             order = [int(np.argmax(np.where(relax, G @ v - h, -np.inf)))]
         parts = []
         for r in order:
-            lab = self.rows.labels[r]
-            unit = "N m" if lab[0] == "torque" or lab[2] == "moment" else "N"
-            parts.append(f"{self.rows.label(r)} exceeded by {excess[r]:.4g} {unit}")
+            parts.append(f"{self.rows.label(r)} exceeded by {excess[r]:.4g} {_unit(self.rows, r)}")
         state = "at rest (ṡ = 0)" if xb[1] == 0.0 else "for every ṡ"
         return f"at s = {self.s[i]:.4f} {state}, at best: " + "; ".join(parts)
 
@@ -706,15 +703,13 @@ def distributed_time_optimal(
             f"the time-optimal path velocity vanishes at s = {s[kk]:.4f}: the path cannot be "
             "traversed within the limits"
         )
-    lam, u[-1], slack = _central(rows, u, x, distribution)
-    return _profile(p, system, rows, distribution, grasp, x, u, lam, slack, K, st.solves + 2, t0)
+    lam, u[-1] = _central(rows, u, x)
+    return _profile(p, system, rows, distribution, grasp, x, u, lam, K, st.solves + 2, t0)
 
 
-def _central(
-    rows: _Rows, u: np.ndarray, x: np.ndarray, distribution: str
-) -> tuple[np.ndarray, float, np.ndarray]:
+def _central(rows: _Rows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
     """λ (n, 3) maximising each point's smallest normalised slack at the planned (u, x) (the
-    last point's arrival u free), by one block-separable LP; returns (λ, u_last, slack)."""
+    last point's arrival u free), by block-separable LPs; returns (λ, u_last)."""
     G, h = rows.G, rows.h
     n, R, k = G.shape
     # variables per point: [u (last point only), λ (optimal only), t]
@@ -734,7 +729,7 @@ def _central(
     if v is None:
         raise DualArmError(f"internal inconsistency: the distribution LP failed ({res.message})")
     lam = v[:, 1:4] if k > 2 else np.zeros((n, 3))
-    return lam, float(v[-1, 0]), v[:, -1]
+    return lam, float(v[-1, 0])
 
 
 def _profile(
@@ -746,7 +741,6 @@ def _profile(
     x: np.ndarray,
     u: np.ndarray,
     lam: np.ndarray,
-    slack: np.ndarray,
     K: np.ndarray,
     solves: int,
     t0: float,
@@ -925,7 +919,7 @@ def _poly_diagnosis(rows: _Rows, wcap: np.ndarray, u: np.ndarray) -> str:
         int(np.argmax(rows.G[i] @ v[i, :-1] - rows.h[i]))
     ]
     excess = (rows.G[i] @ v[i, :-1] - rows.h[i]) * rows.scale[i]
-    parts = [f"{rows.label(r)} exceeded by {excess[r]:.4g}" for r in order]
+    parts = [f"{rows.label(r)} exceeded by {excess[r]:.4g} {_unit(rows, r)}" for r in order]
     return f"at u = {u[i]:.4f} for every duration, at best: " + "; ".join(parts)
 
 
