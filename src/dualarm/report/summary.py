@@ -34,6 +34,7 @@ def rollout_summary(
         "scenario": scenario,
         "trajectory": trajectory,
         "duration": duration,
+        "load_distribution": "min_norm" if ro.internal_wrench is None else "optimal",
         "t_end": float(ro.t[-1]) if some else None,
         "feasible": feasible,
         "status": ro.status,
