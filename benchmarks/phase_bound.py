@@ -1,4 +1,4 @@
-"""Phase 4: the time-optimal bound (toppra) when :mod:`dualarm.plan.bound` exists."""
+"""Phase 4: the time-optimal bound (toppra) when :mod:`dualarm.plan.path.toppra_bound` exists."""
 
 from __future__ import annotations
 
@@ -36,9 +36,9 @@ def _bound_row(cfg: Config, time_optimal_bound: Callable[[Any], Any], name: str)
 
 
 def phase_bound(cfg: Config) -> dict[str, Any]:
-    """``time_optimal_bound`` (toppra) when :mod:`dualarm.plan.bound` exists."""
+    """``time_optimal_bound`` (toppra) when :mod:`dualarm.plan.path.toppra_bound` exists."""
     try:
-        from dualarm.plan.bound import time_optimal_bound
+        from dualarm.plan.path.toppra_bound import time_optimal_bound
     except ImportError as exc:
         return {"available": False, "note": f"bound unavailable ({error_text(exc)})", "rows": []}
     return {

@@ -1,4 +1,4 @@
-"""Phase: the free-path minimum-time OCP (CasADi + IPOPT, :mod:`dualarm.plan.free_path`).
+"""Phase: the free-path minimum-time OCP (CasADi + IPOPT, :mod:`dualarm.plan.kinds.free.ocp`).
 
 Per interval count N (full run 100 and 200, quick 20) on ``paper``: the NLP's build time, the
 planner's answer (duration, ratio to the straight-path bound, IPOPT iterations and seconds of
@@ -28,7 +28,7 @@ SCENARIO = "paper"
 
 
 def _solve_row(loop: Any, bound: Any, N: int, study: bool) -> dict[str, Any]:
-    from dualarm.plan.free_path import DEFAULT_SUBPOINTS, FreePathProblem, free_path_trajectory
+    from dualarm.plan.kinds.free.ocp import DEFAULT_SUBPOINTS, FreePathProblem, free_path_trajectory
 
     row: dict[str, Any] = {"scenario": SCENARIO, "intervals": N}
     t = time.perf_counter()
@@ -61,7 +61,7 @@ def _solve_row(loop: Any, bound: Any, N: int, study: bool) -> dict[str, Any]:
 def phase_free(cfg: Config) -> dict[str, Any]:
     """The free-path planner on ``paper`` at each interval count of the run."""
     try:
-        from dualarm.plan.bound import time_optimal_bound
+        from dualarm.plan.path.toppra_bound import time_optimal_bound
         from dualarm.scenario import load_scenario
         from dualarm.sim import ClosedLoop
     except ImportError as exc:

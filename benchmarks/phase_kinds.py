@@ -52,7 +52,7 @@ def _row(cfg: Config, sc: Any, kind: str) -> dict[str, Any]:
 
 def phase_kinds(cfg: Config) -> dict[str, Any]:
     """``optimize(trajectory=K)`` with each kind's default method (always the closed loop)."""
-    from dualarm.plan.kinds import KINDS as REGISTRY
+    from dualarm.plan.kinds.registry import KINDS as REGISTRY
     from dualarm.scenario import load_scenario
 
     rows = []

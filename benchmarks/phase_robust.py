@@ -21,8 +21,8 @@ def robust_run(sc: Any, kind: str, m: int, options: dict[str, Any] | None = None
     """One robust plan of ``kind`` on ``sc`` (its validation switched off) timed once, then its
     validation on ``m`` fresh plants timed once."""
     from dualarm.plan import optimize
-    from dualarm.plan.kinds import get_kind
-    from dualarm.plan.montecarlo import monte_carlo
+    from dualarm.plan.kinds.registry import get_kind
+    from dualarm.plan.robust.montecarlo import monte_carlo
 
     method = "bisect" if get_kind(kind).polynomial else None
     t = time.perf_counter()

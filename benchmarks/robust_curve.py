@@ -25,9 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from dualarm.plan import optimize
-from dualarm.plan.kinds import get_kind
-from dualarm.plan.montecarlo import monte_carlo
-from dualarm.plan.plants import VALIDATION, PlantSet
+from dualarm.plan.kinds.registry import get_kind
+from dualarm.plan.robust.montecarlo import monte_carlo
+from dualarm.plan.robust.plants import VALIDATION, PlantSet
 from dualarm.report.export import jsonable, write_text_atomic
 from dualarm.report.robust_figures import duration_vs_samples_figure
 from dualarm.scenario import load_scenario

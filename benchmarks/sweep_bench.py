@@ -48,7 +48,7 @@ TARGET_OVERHEAD = 0.05
 
 def bench_spec(quick: bool) -> Any:
     """The 40-case (quick: 8-case) closed-loop bisection sweep."""
-    from dualarm.study.sweep_spec import parse_sweep_spec
+    from dualarm.study.sweep.spec import parse_sweep_spec
 
     masses = [1.0, 2.5] if quick else [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5]
     torques = [28.0, 30.0, 35.0, 40.0] if quick else [28.0, 30.0, 33.0, 36.0, 40.0]
@@ -66,7 +66,7 @@ def bench_spec(quick: bool) -> Any:
 
 def one_run(spec: Any, client: Any, workers: int) -> dict[str, Any]:
     """One timed sweep on a warm cluster."""
-    from dualarm.study.sweep_run import sweep
+    from dualarm.study.sweep.run import sweep
 
     load = load_average_1min()
     res = sweep(spec, client)

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from dualarm.cli import app
 
 runner = CliRunner()
-FREE_PRESENT = importlib.util.find_spec("dualarm.plan.free_path") is not None
+FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not None
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "long_forearm.toml"
 
 

@@ -9,7 +9,9 @@ other. Besides the order:
   itself (its public names), no submodule of it;
 - ``report`` runs no simulation: it imports ``dualarm.sim`` only for type hints
   (under ``if TYPE_CHECKING:``);
-- the GA (``plan/ga``) imports no other part of dualarm: it knows no robot.
+- the GA (``plan/search/ga``) imports no other part of dualarm: it knows no robot;
+- robust planning (``plan/robust``) imports nothing from the kinds (``plan/kinds``): the kinds'
+  robust planners call it, never the other way round.
 Function-level imports count like module-level ones.
 """
 
@@ -37,6 +39,14 @@ LAYERS = {
     "errors": 1,
     "version": 1,
 }
+
+GA = "dualarm.plan.search.ga"
+ROBUST = "dualarm.plan.robust"
+KINDS = "dualarm.plan.kinds"
+
+
+def _within(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
 
 
 def _module_name(path: Path, root: Path) -> str:
@@ -104,9 +114,11 @@ def layer_violations(src: Path) -> list[str]:
                 continue
             dest = _layer_of(target)
             if dest == own:
-                ga = module.startswith("dualarm.plan.ga")
-                if ga and not target.startswith("dualarm.plan.ga"):
+                ga = _within(module, GA)
+                if ga and not _within(target, GA):
                     problems.append(f"{at}: the GA imports {target}")
+                if _within(module, ROBUST) and _within(target, KINDS):
+                    problems.append(f"{at}: robust planning imports a kind ({target})")
                 continue
             if dest not in LAYERS or own not in LAYERS:
                 problems.append(f"{at}: {module} or {target} has no layer")
@@ -116,7 +128,7 @@ def layer_violations(src: Path) -> list[str]:
                 continue
             if target.startswith("dualarm.sim.kernels"):
                 problems.append(f"{at}: only sim uses the compiled kernels ({target})")
-            if module.startswith("dualarm.plan.ga"):
+            if _within(module, GA):
                 problems.append(f"{at}: the GA imports {target}")
             if own == "plan" and dest == "sim" and target != "dualarm.sim":
                 problems.append(f"{at}: plan uses only dualarm.sim's public names ({target})")
@@ -145,7 +157,13 @@ def test_the_checker_finds_each_kind_of_violation(tmp_path: Path) -> None:
             "sim/__init__.py": "def f():\n    from dualarm.plan.optimize import optimize\n",
             "sim/kernels.py": "",
             "plan/__init__.py": "from dualarm.sim.kernels import x\nfrom dualarm import version\n",
-            "plan/ga/__init__.py": "from dualarm.plan.problem import DurationProblem\n",
+            "plan/search/ga/__init__.py": (
+                "from dualarm.plan.search.duration_problem import DurationProblem\n"
+            ),
+            "plan/robust/plants.py": (
+                "from dualarm.plan.search import duration_search\n"
+                "from dualarm.plan.kinds.registry import get_kind\n"
+            ),
             "report/figures.py": (
                 "from typing import TYPE_CHECKING\n"
                 "if TYPE_CHECKING:\n    from dualarm.sim import Rollout\n"
@@ -161,7 +179,11 @@ def test_the_checker_finds_each_kind_of_violation(tmp_path: Path) -> None:
     assert "sim/__init__.py:2: sim must not import plan" in found
     assert "plan/__init__.py:1: only sim uses the compiled kernels" in found
     assert "plan/__init__.py:1: plan uses only dualarm.sim's public names" in found
-    assert "plan/ga/__init__.py:1: the GA imports dualarm.plan.problem" in found
+    assert (
+        "plan/search/ga/__init__.py:1: the GA imports dualarm.plan.search.duration_problem" in found
+    )
+    assert "plan/robust/plants.py:2: robust planning imports a kind" in found
+    assert "plan/robust/plants.py:1" not in found  # robust may use the searches
     assert "report/figures.py:4: report runs no simulation" in found
     assert "report/figures.py:3" not in found  # a type-only import is allowed
     assert "report/figures.py:5: report must not import plan" in found

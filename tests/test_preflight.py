@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 import dualarm
 from dualarm.cli import app
-from dualarm.plan.preflight import MAX_ROLLOUT_STEPS, check_seed
+from dualarm.plan.search.search_preflight import MAX_ROLLOUT_STEPS, check_seed
 from dualarm.sim.preflight import MAX_RECORD_BYTES, record_bytes, sample_count
 from dualarm.sim.simulate import sample_times
 

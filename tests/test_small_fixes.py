@@ -19,7 +19,7 @@ import dualarm
 from dualarm.cli import app
 from dualarm.cli.bound_cmd import closed_loop_text
 from dualarm.errors import OutputError, distinct
-from dualarm.plan.ga.operators import _stall_generations, _stalled
+from dualarm.plan.search.ga.operators import _stall_generations, _stalled
 from dualarm.report.outdir import LOCK, MANIFEST, claim_output_dir
 from dualarm.study import PAPER_TF, paper_duration
 

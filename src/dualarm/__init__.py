@@ -33,12 +33,12 @@ _LAZY = {
     "robot_plan": "dualarm.sim.robot_plan",
     "optimize": "dualarm.plan.optimize",
     "PlanResult": "dualarm.plan.result",
-    "time_optimal_bound": "dualarm.plan.bound",
-    "PlantSet": "dualarm.plan.plants",
-    "plant_variants": "dualarm.plan.plants",
-    "monte_carlo": "dualarm.plan.montecarlo",
-    "sweep": "dualarm.study.sweep_run",
-    "SweepResult": "dualarm.study.sweep_run",
+    "time_optimal_bound": "dualarm.plan.path.toppra_bound",
+    "PlantSet": "dualarm.plan.robust.plants",
+    "plant_variants": "dualarm.plan.robust.plants",
+    "monte_carlo": "dualarm.plan.robust.montecarlo",
+    "sweep": "dualarm.study.sweep.run",
+    "SweepResult": "dualarm.study.sweep.run",
 }
 
 __all__ = [

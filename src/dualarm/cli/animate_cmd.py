@@ -51,7 +51,7 @@ def animate(
     For topp, spline and free the reference is the kind's optimised one (stretched in time to
     --duration when given)."""
     from dualarm.model import DualArmSystem
-    from dualarm.plan.kinds import get_kind
+    from dualarm.plan.kinds.registry import get_kind
     from dualarm.plan.optimize import optimize as run_opt
     from dualarm.plan.optimize import reference_for
     from dualarm.report.animation import animate as make_gif

@@ -43,7 +43,7 @@ def bound(
 ) -> None:
     """Time-optimal bound along the same straight path (toppra: joint torque and velocity
     limits, inverse dynamics): no time law on this path can be faster."""
-    from dualarm.plan.bound import closed_loop_check, time_optimal_bound
+    from dualarm.plan.path.toppra_bound import closed_loop_check, time_optimal_bound
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
 

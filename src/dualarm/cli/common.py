@@ -129,8 +129,9 @@ def file_tag(*parts: object) -> str:
 
 def check_kind(kind: str, method: str | None = None) -> None:
     """Bad input (exit 2), naming the option, unless ``kind`` names a trajectory kind of the
-    registry (:mod:`dualarm.plan.kinds`) and ``method`` (when given) is one of its methods."""
-    from dualarm.plan.kinds import KINDS
+    registry (:mod:`dualarm.plan.kinds.registry`) and ``method`` (when given) is one of its
+    methods."""
+    from dualarm.plan.kinds.registry import KINDS
 
     if kind not in KINDS:
         raise DualArmError(f"--trajectory must be one of {', '.join(KINDS)}, got {kind!r}")

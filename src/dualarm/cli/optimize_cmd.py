@@ -182,9 +182,9 @@ def _run_with_progress(
     generations (GA, CMA-ES) or rounds (bisection; not the robust one, which bisects the
     brackets of its rounds)."""
     from dualarm.cli.progress import search_progress
-    from dualarm.plan.kinds import get_kind
+    from dualarm.plan.kinds.registry import get_kind
     from dualarm.plan.optimize import optimize as run_opt
-    from dualarm.plan.search import bisect_rounds
+    from dualarm.plan.search.duration_search import bisect_rounds
 
     label = method or get_kind(trajectory).default_method
     if label in ("ga", "cmaes"):
@@ -202,7 +202,7 @@ def _run_with_progress(
 
 
 def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
-    from dualarm.plan.kinds import METHOD_LABELS
+    from dualarm.plan.kinds.registry import METHOD_LABELS
     from dualarm.report.figures import convergence_figure, rollout_figures
     from dualarm.sim.simulate import simulate as run_sim
 
@@ -218,7 +218,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
         )
         files.append(str(path))
     if res.robust is not None:
-        from dualarm.study.robust import robust_figures
+        from dualarm.study.robust_rows import robust_figures
 
         files += robust_figures(sc, res, out, prefix)
     return files

@@ -137,7 +137,7 @@ def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:
 def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:
     """One scenario's cases: the paper's (cubic, quintic) and the fastest kinds' (0 or 1)."""
     from dualarm.cli.progress import spinner
-    from dualarm.plan.bound import time_optimal_bound
+    from dualarm.plan.path.toppra_bound import time_optimal_bound
     from dualarm.sim import ClosedLoop
     from dualarm.study import FAST_KINDS, bound_summary, run_case, run_fast_case
 
@@ -168,7 +168,7 @@ def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:
 def _kinds(text: str) -> tuple[str, ...]:
     """The kinds of ``--kinds`` in the registry's order; bad input names an unknown or
     unavailable one."""
-    from dualarm.plan.kinds import KINDS, available_kinds, get_kind
+    from dualarm.plan.kinds.registry import KINDS, available_kinds, get_kind
 
     if text.strip() == "all":
         return available_kinds()

@@ -59,9 +59,9 @@ def robustness(
     import dataclasses
 
     from dualarm.errors import DualArmError
-    from dualarm.plan.montecarlo import monte_carlo
     from dualarm.plan.optimize import reference_for
-    from dualarm.plan.plants import require_uncertainty
+    from dualarm.plan.robust.montecarlo import monte_carlo
+    from dualarm.plan.robust.plants import require_uncertainty
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
 
@@ -113,7 +113,7 @@ def _print(mc: Any) -> None:
 
 def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
     from dualarm.report.export import ensure_dir
-    from dualarm.study.robust import envelope_figures
+    from dualarm.study.robust_rows import envelope_figures
 
     ensure_dir(out)
     return envelope_figures(

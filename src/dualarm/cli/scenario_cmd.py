@@ -41,7 +41,7 @@ def scenario_check(
 ) -> None:
     """Validate a scenario: schema, values, and that the straight path from start to goal is
     reachable, away from singularities (exit 2 otherwise) and inside the joint limits (exit 1)."""
-    from dualarm.plan.problem import check_path
+    from dualarm.plan.path.path_checks import check_path
     from dualarm.scenario import load_scenario
 
     sc = load_scenario(scenario or path)

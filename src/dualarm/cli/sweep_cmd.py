@@ -50,8 +50,8 @@ def sweep(
     --out skips the finished cases: an interrupted sweep resumes where it stopped.
     """
     from dualarm.errors import DualArmError
-    from dualarm.study.sweep_run import sweep as run_sweep
-    from dualarm.study.sweep_spec import load_sweep_spec
+    from dualarm.study.sweep.run import sweep as run_sweep
+    from dualarm.study.sweep.spec import load_sweep_spec
 
     if workers is not None and scheduler:
         raise DualArmError("--workers applies to the local cluster only, not with --scheduler")

@@ -1,15 +1,20 @@
 """Minimum-time planning with the controller in the loop (eq. 18-19), for every trajectory kind
-of the registry :mod:`dualarm.plan.kinds`."""
+of the registry :mod:`dualarm.plan.kinds.registry`."""
 
-from dualarm.plan.constraints import CONSTRAINTS, Binding, Margins, rollout_margins
-from dualarm.plan.kinds import KINDS, Kind, get_kind
-from dualarm.plan.montecarlo import MonteCarloResult, clopper_pearson, monte_carlo
+from dualarm.plan.kinds.registry import KINDS, Kind, get_kind
 from dualarm.plan.optimize import METHODS, optimize, reference_for
-from dualarm.plan.plants import PlantMargins, PlantSet, plant_variants
-from dualarm.plan.problem import DurationProblem, Evaluation
 from dualarm.plan.result import PlanResult, RobustSummary
-from dualarm.plan.robust import RobustProblem, certified_epsilon, robust_plan, robust_search
-from dualarm.plan.search import bisect, exact
+from dualarm.plan.robust.montecarlo import MonteCarloResult, clopper_pearson, monte_carlo
+from dualarm.plan.robust.plants import PlantMargins, PlantSet, plant_variants
+from dualarm.plan.robust.scenario_approach import (
+    RobustProblem,
+    certified_epsilon,
+    robust_plan,
+    robust_search,
+)
+from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
+from dualarm.plan.search.duration_search import bisect, exact
+from dualarm.sim import CONSTRAINTS, Binding, Margins, rollout_margins
 
 __all__ = [
     "CONSTRAINTS",

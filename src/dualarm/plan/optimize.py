@@ -1,7 +1,7 @@
 """``optimize``: the shortest feasible motion time T_f (eq. 18) under eq. 19, for any trajectory
-kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds`). With ``robust``,
-the shortest T_f feasible on every plant sampled from the scenario's [uncertainty] set (the
-kind's robust planner; :mod:`dualarm.plan.robust`). Units: s."""
+kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds.registry`). With
+``robust``, the shortest T_f feasible on every plant sampled from the scenario's [uncertainty] set
+(the kind's robust planner; :mod:`dualarm.plan.robust.scenario_approach`). Units: s."""
 
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.plan.kinds import Kind, get_kind
-from dualarm.plan.plants import PlantSet, require_uncertainty
-from dualarm.plan.polynomial import METHODS, ga_options
-from dualarm.plan.preflight import check_seed
+from dualarm.plan.kinds.cubic_quintic import METHODS, ga_options
+from dualarm.plan.kinds.registry import Kind, get_kind
 from dualarm.plan.result import PlanResult
+from dualarm.plan.robust.plants import PlantSet, require_uncertainty
+from dualarm.plan.search.search_preflight import check_seed
 from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory, task_trajectory
@@ -43,7 +43,7 @@ def optimize(
 
     Parameters
     ----------
-    trajectory : a kind of :mod:`dualarm.plan.kinds`: cubic, quintic, topp, spline, free
+    trajectory : a kind of :mod:`dualarm.plan.kinds.registry`: cubic, quintic, topp, spline, free
     method : None for the kind's own default; cubic/quintic: "ga" (default; the paper's
         genetic algorithm, MATLAB ga semantics), "bisect" (to ``tol`` seconds) or "exact" (the
         open-loop optimum in closed form); topp: "lp"; spline: "cmaes"; free: "ocp"
@@ -58,18 +58,19 @@ def optimize(
         built it (docs/architecture.md: build it once, pass it down)
     plants : topp, spline and free only: the closed loops of plant variants to verify on (all
         must share the controller's model and the task); default the scenario's own. With
-        ``robust``: the training plants (a :class:`~dualarm.plan.plants.PlantSet`); default
+        ``robust``: the training plants (a :class:`~dualarm.plan.robust.plants.PlantSet`); default
         the N drawn from the scenario's [uncertainty] set
     options : the kind's own settings, e.g. ``{"budget": 500}`` for spline (see each kind's
-        planner in :mod:`dualarm.plan.kinds`); unknown keys are bad input
+        planner in :mod:`dualarm.plan.kinds.registry`); unknown keys are bad input
     robust : feasible on all N plants sampled from the scenario's [uncertainty] set, certified
         and validated (``PlanResult.robust``); closed loop only, not the exact method
 
     Raises
     ------
     DualArmError : bad input (exit code 2), checked before any search starts: unknown kind,
-        a method or loop the kind does not have, seed, bounds (:mod:`dualarm.plan.preflight`),
-        robust with the open loop, the exact method or a kind without a robust planner;
+        a method or loop the kind does not have, seed, bounds
+        (:mod:`dualarm.plan.search.search_preflight`), robust with the open loop, the exact method
+        or a kind without a robust planner;
     ScenarioError : ``robust`` on a scenario without [uncertainty] (exit code 2);
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
     """
@@ -147,8 +148,8 @@ def reference_for(
     seed: int = 0,
     closed_loop: ClosedLoop | None = None,
 ) -> Trajectory:
-    """The ``kind``'s reference lasting ``duration`` [s] (:mod:`dualarm.plan.kinds`: for topp,
-    spline and free the optimised one, stretched in time)."""
+    """The ``kind``'s reference lasting ``duration`` [s] (:mod:`dualarm.plan.kinds.registry`: for
+    topp, spline and free the optimised one, stretched in time)."""
     k = get_kind(kind)
     if k.polynomial:
         return task_trajectory(scenario, kind, duration)

@@ -26,7 +26,7 @@ def convergence_figure(
     Parameters
     ----------
     history : sequence of objects with attributes generation, best, mean, feasible,
-        evaluations (:class:`dualarm.plan.ga.GenerationStats`), or an object with such a
+        evaluations (:class:`dualarm.plan.search.ga.GenerationStats`), or an object with such a
         ``history`` attribute (a GAResult)
     """
     hist = list(getattr(history, "history", history))

@@ -315,7 +315,7 @@ def rollout_figures(
     limits : overrides of ``rollout.limits`` (keys joint_min, joint_max, velocity_max,
         torque_max, each (6,))
     binding : the binding constraint to mark (a mapping as in the optimize JSON, or a
-        :class:`dualarm.plan.constraints.Binding`): kind
+        :class:`dualarm.sim.Binding`): kind
         (joint_angle | joint_velocity | torque), arm (1, 2), joint (1-3), time [s], value,
         optional limit
 
@@ -326,7 +326,7 @@ def rollout_figures(
     out = ensure_dir(out_dir)
     if binding is not None:
         if not isinstance(binding, Mapping) and hasattr(binding, "to_dict"):
-            binding = binding.to_dict()  # a dualarm.plan.constraints.Binding
+            binding = binding.to_dict()  # a dualarm.sim.Binding
         _check_binding(binding)
     lim = _limits(rollout, limits)
     title = _run_title(rollout)

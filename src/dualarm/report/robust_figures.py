@@ -1,8 +1,9 @@
 """Figures of robust planning (docs/architecture.md, "Robust planning"): the torque envelope over sampled plants against
 the limits, the robust T_f against the number of samples N (and the certified ε), and the
 margin histograms of a Monte Carlo. Data in, files out: the arrays come from
-:mod:`dualarm.plan.montecarlo` and :mod:`dualarm.plan.robust`; nothing is simulated here.
-Units: s, N m; margins as in eq. 19 (joint angles [rad], velocities and torques normalised).
+:mod:`dualarm.plan.robust.montecarlo` and :mod:`dualarm.plan.robust.scenario_approach`; nothing is
+simulated here. Units: s, N m; margins as in eq. 19 (joint angles [rad], velocities and torques
+normalised).
 """
 
 from __future__ import annotations

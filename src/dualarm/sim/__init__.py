@@ -11,7 +11,7 @@ from dualarm.sim.constraints import (
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
-from dualarm.sim.rollout import BatchMargins, Rollout, rollout_margins
+from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins
 from dualarm.sim.simulate import (
     ClosedLoop,
     simulate,

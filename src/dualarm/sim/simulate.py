@@ -27,9 +27,9 @@ from dualarm.sim.kernels.layout import (
     pack_references,
 )
 from dualarm.sim.kernels.stiffness import integration_substeps
-from dualarm.sim.plant import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
+from dualarm.sim.plant_batch import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
 from dualarm.sim.preflight import check_plant_start, check_record_size
-from dualarm.sim.rollout import LIMIT_KEYS, BatchMargins, Rollout
+from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
 from dualarm.trajectory.polynomial import Trajectory
 

@@ -13,7 +13,7 @@ from dualarm.study.outputs import (
     write_study,
 )
 from dualarm.study.paper import PAPER_TF, StudyCase, bound_summary, paper_duration, run_case
-from dualarm.study.robust import (
+from dualarm.study.robust_rows import (
     ROBUST_KINDS,
     RobustCase,
     robust_figures,

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.plan.bound import TimeOptimalBound
 from dualarm.plan.optimize import optimize
+from dualarm.plan.path.toppra_bound import TimeOptimalBound
 from dualarm.plan.result import PlanResult
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop, Rollout, simulate

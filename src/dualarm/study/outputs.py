@@ -2,7 +2,7 @@
 figures, from the computed :class:`~dualarm.study.paper.StudyCase` list (the paper's cubic and
 quintic), :class:`~dualarm.study.fastest.FastCase` list (the fastest kinds: a second table,
 the phase plane and the torques of the fastest verified motion) and
-:class:`~dualarm.study.robust.RobustCase` list (the robust rows: a table, the torque envelope
+:class:`~dualarm.study.robust_rows.RobustCase` list (the robust rows: a table, the torque envelope
 and the margin histograms); the drawing itself is
 ``report/``'s. Every file is written atomically."""
 
@@ -13,14 +13,14 @@ from typing import Any
 
 from rich.table import Table
 
-from dualarm.plan.constraints import Binding
-from dualarm.plan.kinds import METHOD_LABELS
+from dualarm.plan.kinds.registry import METHOD_LABELS
 from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
 from dualarm.report.phase import phase_plane_figure, torque_limits_figure
+from dualarm.sim import Binding
 from dualarm.study.fastest import FastCase
 from dualarm.study.paper import StudyCase, paper_duration
-from dualarm.study.robust import RobustCase, robust_figures, robust_rows
+from dualarm.study.robust_rows import RobustCase, robust_figures, robust_rows
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:

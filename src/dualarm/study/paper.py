@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.plan.bound import TimeOptimalBound, closed_loop_check, time_optimal_bound
-from dualarm.plan.ga import GenerationStats
 from dualarm.plan.optimize import optimize
+from dualarm.plan.path.toppra_bound import TimeOptimalBound, closed_loop_check, time_optimal_bound
 from dualarm.plan.result import PlanResult
+from dualarm.plan.search.ga import GenerationStats
 from dualarm.report.figures import TorqueSeries
 from dualarm.scenario import Scenario, load_scenario
 from dualarm.sim import ClosedLoop, Rollout, simulate

@@ -1,0 +1,101 @@
+"""The ``free`` kind's planner in the registry: the free-path optimal control made executable.
+
+The open-loop minimum-time solution over a free object path comes from
+``dualarm.plan.kinds.free.ocp.free_path_trajectory(closed_loop, torque_max, **options)`` (CasADi +
+IPOPT; its own module). This adapter turns it into a closed-loop-verified plan with the shared
+machinery of :func:`dualarm.plan.kinds.verify.make_executable`: plan at the nominal torque limits
+(that duration is the *free-path bound*, the OCP's own optimum, reported in ``details``),
+simulate on every plant, shrink the limits by the feedback the closed loop adds, re-plan, and
+bisect a final time stretch on the closed loop. Units: s, N m.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from dualarm.errors import DualArmError
+from dualarm.plan.kinds.verify import check_within_bounds, make_executable
+from dualarm.plan.result import PlanResult, verified_result
+from dualarm.scenario import Scenario
+from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory
+
+FREE_PATH_MODULE = "dualarm.plan.kinds.free.ocp"
+PROBLEM_OPTIONS = ("intervals", "subpoints", "sin_margin")
+"""Options that shape the OCP itself (:class:`~dualarm.plan.kinds.free.ocp.FreePathProblem`)."""
+
+
+def _free_path_module() -> Any:
+    try:
+        return importlib.import_module(FREE_PATH_MODULE)
+    except ModuleNotFoundError as exc:
+        if exc.name != FREE_PATH_MODULE:
+            raise
+        raise DualArmError(
+            f"the free-path planner is not available (module {FREE_PATH_MODULE} is missing)"
+        ) from None
+
+
+def _info_dict(info: Any) -> dict[str, Any]:
+    """The OCP's own report as plain data (a ``to_dict()`` or a mapping), else empty."""
+    if hasattr(info, "to_dict"):
+        return dict(info.to_dict())
+    if isinstance(info, Mapping):
+        return dict(info)
+    return {}
+
+
+def plan_free(
+    scenario: Scenario,
+    kind: str,
+    method: str,
+    loop: str,
+    seed: int,
+    *,
+    bounds: tuple[float, float],
+    closed_loop: ClosedLoop | None = None,
+    plants: Sequence[ClosedLoop] | None = None,
+    options: Mapping[str, Any] | None = None,
+    **_: Any,
+) -> PlanResult:
+    """The registry's planner of the ``free`` kind; ``options`` go to the OCP: ``intervals``,
+    ``subpoints``, ``sin_margin`` build its problem (once), the others (``smooth``,
+    ``check_points``, ``backoffs``) each solve. Every re-plan at reduced limits starts IPOPT
+    from the previous solution."""
+    free_path = _free_path_module()
+    t0 = time.perf_counter()
+    cl = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    opts = dict(options or {})
+    built = {k: opts.pop(k) for k in PROBLEM_OPTIONS if k in opts}
+    problem = free_path.FreePathProblem(cl, **built)
+    infos: list[Any] = []
+
+    def plan(torque_max: np.ndarray) -> Trajectory:
+        warm = infos[-1] if infos else None
+        tr, info = free_path.free_path_trajectory(
+            cl, torque_max, problem=problem, warm_start=warm, **opts
+        )
+        infos.append(info)
+        return tr
+
+    ex = make_executable(plan, plants if plants is not None else cl, kind=kind)
+    check_within_bounds("free-path", ex.evaluation.duration, bounds)
+    details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": _info_dict(infos[-1])}
+    return verified_result(
+        scenario.name,
+        kind,
+        method,
+        None,
+        ex.evaluation,
+        ex.trajectory,
+        ex.evaluations,
+        time.perf_counter() - t0,
+        notes=ex.notes,
+        details=details,
+        closed_loop=cl,
+    )

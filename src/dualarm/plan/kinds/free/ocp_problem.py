@@ -1,0 +1,306 @@
+"""The free-path minimum-time problem as one CasADi/IPOPT NLP, built once, solved many times.
+
+Normalised time u = t / T ∈ [0, 1] on N equal intervals (h = 1 / N). The decision vector holds
+the duration T [s] and, at the N + 1 nodes, the object pose z_k, its u-derivatives z'_k = T ż
+and z''_k = T² z̈ (3 each). The third u-derivative is constant per interval,
+j_k = (z''_{k+1} - z''_k) / h, so z(u) is exactly a cubic on each interval, and continuity of
+z and z' gives the linear equalities
+
+    z'_{k+1} = z'_k + h (z''_k + z''_{k+1}) / 2,
+    z_{k+1} = z_k + h z'_k + h² (2 z''_k + z''_{k+1}) / 6.
+
+Boundary: z_0 = start, z_N = goal, z' = z'' = 0 at both ends (rest to rest), as bounds. The
+path constraints are evaluated at every inner node and at ``subpoints`` equally spaced points
+inside every interval (on the exact cubic; constraints at the nodes alone overshoot between
+them): the minimum-norm inverse dynamics τ(z, z'/T, z''/T²) / τmax ∈ [-1, 1] (τmax a
+parameter, so reduced limits need no rebuild), q̇ / v_max ∈ [-1, 1], joint_min <= q <=
+joint_max, and cos q_i2 inside :func:`dualarm.plan.kinds.free.ocp_model.reach_bounds`. The torque
+map is :func:`dualarm.plan.kinds.free.ocp_model.point_function`.
+
+Objective w_T T / T_ref + w_J Σ_k h |j_k|² / J_ref, with the weights (w_T, w_J) a parameter:
+(1, 0) is the minimum-time solve; (0, 1) with T fixed by its bounds the jerk-smoothing solve
+that removes the chattering of the time-optimal answer (one solver object serves both).
+
+Units: s, m, rad, rad/s, N m.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from dualarm.errors import DualArmError
+from dualarm.plan.kinds.free import ocp_layout as layout
+from dualarm.plan.kinds.free.ocp_model import local_functions, reach_bounds
+from dualarm.plan.path.path_checks import is_rest_to_rest
+from dualarm.plan.path.toppra_bound import TimeOptimalBound, time_optimal_bound
+from dualarm.scenario import as_array
+from dualarm.sim import ClosedLoop
+from dualarm.trajectory.polynomial import Trajectory
+
+DEFAULT_INTERVALS = 100
+DEFAULT_SUBPOINTS = 1
+"""Constraint points inside each interval besides the nodes: the midpoint (N = 100: the torque
+overshoot between points is 1.7 % without it, 0.16 % with it, 0.14 % with two)."""
+DEFAULT_SIN_MARGIN = 0.1
+
+IPOPT_OPTIONS = {
+    "print_level": 0,
+    "sb": "yes",
+    "max_iter": 1000,
+    "mu_strategy": "adaptive",
+    "tol": 1e-6,
+    "acceptable_tol": 1e-5,
+    "linear_solver": "mumps",
+}
+"""IPOPT settings of every solve (MUMPS is the linear solver casadi ships). The adaptive
+barrier update converged in about 50 iterations wherever the monotone one sometimes needed
+hundreds; tol 1e-6 instead of 1e-8 changes T* by 4e-8 relative and saves ~10 % of the
+iterations."""
+
+WARM_OPTIONS = {
+    "warm_start_init_point": "yes",
+    "warm_start_bound_push": 1e-6,
+    "warm_start_slack_bound_push": 1e-6,
+    "warm_start_mult_bound_push": 1e-6,
+    "mu_init": 1e-6,
+}
+"""Extra IPOPT settings of a solve that starts from a previous solution's multipliers."""
+
+DURATION_RANGE = (0.05, 20.0)
+"""Bounds on T in units of the straight-path bound (keeps IPOPT from running off)."""
+
+
+@dataclass(frozen=True, eq=False)
+class FreePathSolution:
+    """One IPOPT answer: duration T [s], nodes u (N+1,), z, z' = T ż, z'' = T² z̈ (N+1, 3),
+    the raw decision vector ``x`` and multipliers (for warm starts), IPOPT's status text,
+    iterations, wall time [s] and whether IPOPT reported success."""
+
+    duration: float
+    u: np.ndarray
+    z: np.ndarray
+    z1: np.ndarray
+    z2: np.ndarray
+    x: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+    status: str
+    iterations: int
+    wall_time: float
+    success: bool
+
+    def trajectory(self, kind: str = "free") -> Trajectory:
+        """z(t) as a piecewise-cubic Trajectory, exactly the solver's cubic on each interval.
+
+        On interval k (t_k = u_k T, length δ = T / N): z = z_k + ż_k τ + z̈_k τ²/2 + jerk τ³/6
+        with ż = z'/T, z̈ = z''/T², jerk = (z''_{k+1} - z''_k) / (h T³).
+        """
+        T = self.duration
+        h = float(self.u[1] - self.u[0])
+        zd = self.z1[:-1] / T
+        zdd = self.z2[:-1] / T**2
+        jerk = np.diff(self.z2, axis=0) / (h * T**3)
+        coefs = np.stack([self.z[:-1], zd, 0.5 * zdd, jerk / 6.0], axis=-1)
+        breaks = self.u * T
+        breaks[-1] = T
+        return Trajectory(kind, breaks, coefs)
+
+
+class FreePathProblem:
+    """The NLP of one scenario and interval count, built once; :meth:`solve` per torque limit.
+
+    Parameters
+    ----------
+    closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` (its ``model`` is the
+        controller's model, whose torque map the NLP uses)
+    intervals : N, equal intervals in time
+    subpoints : constraint points inside each interval besides the nodes (1: the midpoint)
+    sin_margin : smallest |sin q_i2| allowed (distance from the stretched/folded singularity)
+    bound : the straight path's time-optimal bound when the caller has it (else computed
+        with :func:`~dualarm.plan.path.toppra_bound.time_optimal_bound`): its motion sampled at the
+        nodes is the initial guess (near-feasible: only the continuity of z'' is new), its
+        duration scales the time objective and is the comparison the planner reports
+
+    Raises
+    ------
+    DualArmError : bad sizes, a task that is not rest-to-rest or has no motion;
+    UnreachableError : the straight path (the unwrapping reference) leaves the workspace.
+    """
+
+    def __init__(
+        self,
+        closed_loop: ClosedLoop,
+        intervals: int = DEFAULT_INTERVALS,
+        *,
+        subpoints: int = DEFAULT_SUBPOINTS,
+        sin_margin: float = DEFAULT_SIN_MARGIN,
+        bound: TimeOptimalBound | None = None,
+    ) -> None:
+        if int(intervals) < 4 or int(subpoints) < 0:
+            raise DualArmError(
+                f"need intervals >= 4 and subpoints >= 0, got {intervals}, {subpoints}"
+            )
+        if not 0.0 < float(sin_margin) < 1.0:
+            raise DualArmError(f"sin_margin must lie in (0, 1), got {sin_margin}")
+        sc = closed_loop.scenario
+        if not is_rest_to_rest(sc):
+            raise DualArmError(
+                "the free-path planner needs a rest-to-rest task "
+                "(zero boundary velocities and accelerations)"
+            )
+        self.z0 = as_array(sc.task.start)
+        self.zf = as_array(sc.task.goal)
+        if not np.any(self.zf - self.z0):
+            raise DualArmError("the task's start and goal coincide: there is no motion to plan")
+        t0 = time.perf_counter()
+        if bound is None:
+            bound = time_optimal_bound(sc, closed_loop=closed_loop)
+        self.bound_duration = float(bound.duration)
+        self._bound_reference = bound.reference()
+        self.closed_loop = closed_loop
+        self.intervals = N = int(intervals)
+        self.subpoints = int(subpoints)
+        self.sin_margin = float(sin_margin)
+        self.u = np.linspace(0.0, 1.0, N + 1)
+        self._build()
+        self.build_time = time.perf_counter() - t0
+
+    # ---- construction -----------------------------------------------------------------------
+    def _build(self) -> None:
+        N = self.intervals
+        model = self.closed_loop.model
+        self.nx = nx = layout.size(N)
+        x = ca.MX.sym("x", nx)
+        p = ca.MX.sym("p", 8)  # τmax (6), w_T, w_J
+        ks, ss = layout.eval_points(N, self.subpoints)
+        self.n_points = M = len(ks)
+        self.eval_u = (ks + ss) / N
+        zg, _, _ = self._bound_reference.evaluate(self.eval_u * self.bound_duration)
+        q_ref = model.joint_angles(zg).T  # unwrapped by continuity along the straight path
+        self.x_guess = self._sample_bound()
+        idx = layout.local_index(N, ks)
+        f_row, f_jac, f_hess = local_functions(model, self.sin_margin, N)
+        W = ca.reshape(x[idx.T.ravel().tolist()], 13, M)
+        consts = [ca.DM(ss).T, ca.DM(q_ref), ca.repmat(p[:6], 1, M)]
+        A_eq = layout.continuity_matrix(N)
+        g = ca.vertcat(ca.mtimes(ca.DM(A_eq), x), ca.vec(f_row.map(M)(W, *consts)))
+        Q = layout.jerk_matrix(N) / self._jerk_ref()  # ½ xᵀ Q x = h Σ |j|² / J_ref
+        f = p[6] * x[0] / self.bound_duration + p[7] * 0.5 * ca.bilin(ca.DM(Q), x, x)
+        # Jacobian and Hessian of the Lagrangian assembled from the points' small blocks
+        jac = ca.vertcat(ca.DM(A_eq), layout.scatter_jacobian(f_jac.map(M)(W, *consts), idx, nx))
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
+        lam_pts = ca.reshape(lam_g[A_eq.shape[0] :], layout.ROW, M)
+        hess = layout.scatter_hessian(f_hess.map(M)(W, *consts, lam_pts), idx, nx)
+        hess = hess + lam_f * p[7] * ca.DM(ca.triu(ca.DM(Q)))
+        opts = {
+            "ipopt": IPOPT_OPTIONS,
+            "print_time": False,
+            "jac_g": ca.Function("jac_g", [x, p], [g, jac], ["x", "p"], ["g", "jac_g_x"]),
+            "hess_lag": ca.Function(
+                "hess_lag",
+                [x, p, lam_f, lam_g],
+                [hess],
+                ["x", "p", "lam_f", "lam_g"],
+                ["hess_gamma_x_x"],
+            ),
+        }
+        self.nlp = {"x": x, "f": f, "g": g, "p": p}
+        self.solver = ca.nlpsol("free_path", "ipopt", self.nlp, opts)
+        warm = dict(opts, ipopt={**IPOPT_OPTIONS, **WARM_OPTIONS})
+        self.solver_warm = ca.nlpsol("free_path_warm", "ipopt", self.nlp, warm)
+        vmax = model.limits[2]
+        lo_c, hi_c = reach_bounds(model, self.sin_margin)
+        lo_pt = np.concatenate([-np.ones(6), -vmax, model.limits[0], lo_c])
+        hi_pt = np.concatenate([np.ones(6), vmax, model.limits[1], hi_c])
+        self.lbg = np.concatenate([np.zeros(A_eq.shape[0]), np.tile(lo_pt, M)])
+        self.ubg = np.concatenate([np.zeros(A_eq.shape[0]), np.tile(hi_pt, M)])
+
+    def _sample_bound(self) -> np.ndarray:
+        """The straight-path bound's motion at the nodes as a decision vector."""
+        T = self.bound_duration
+        z, zd, zdd = self._bound_reference.evaluate(self.u * T)
+        return self.pack(T, z, zd * T, zdd * T**2)
+
+    def _jerk_ref(self) -> float:
+        """Σ h |j|² of the initial guess (scale of the smoothing objective)."""
+        h = 1.0 / self.intervals
+        z2 = self.x_guess[layout.offsets(self.intervals)[2] :].reshape(-1, 3)
+        return float(h * np.sum((np.diff(z2, axis=0) / h) ** 2))
+
+    def pack(self, duration: float, z: np.ndarray, z1: np.ndarray, z2: np.ndarray) -> np.ndarray:
+        """The decision vector of a duration and node values z, z', z'' (N+1, 3) each."""
+        return np.concatenate([[duration], z.ravel("C"), z1.ravel("C"), z2.ravel("C")])
+
+    def _bounds(self, duration: float | None) -> tuple[np.ndarray, np.ndarray]:
+        N = self.intervals
+        lbx = np.full(self.nx, -np.inf)
+        ubx = np.full(self.nx, np.inf)
+        if duration is None:
+            lbx[0], ubx[0] = (
+                DURATION_RANGE[0] * self.bound_duration,
+                DURATION_RANGE[1] * self.bound_duration,
+            )
+        else:
+            lbx[0] = ubx[0] = float(duration)
+        ends = [(self.z0, self.zf), (0.0, 0.0), (0.0, 0.0)]
+        for off, (a, b) in zip(layout.offsets(N), ends, strict=True):
+            for idx, val in ((0, a), (N, b)):
+                sl = slice(off + 3 * idx, off + 3 * idx + 3)
+                lbx[sl] = ubx[sl] = val
+        return lbx, ubx
+
+    def solve(
+        self,
+        torque_max: np.ndarray,
+        *,
+        x0: np.ndarray | None = None,
+        duration: float | None = None,
+        warm_start: FreePathSolution | None = None,
+        multipliers: bool = False,
+    ) -> FreePathSolution:
+        """Minimum time (``duration`` None) or, with ``duration`` fixed, minimum jerk.
+
+        x0 : initial decision vector (default: ``warm_start``'s, else ``x_guess``, the
+            straight-path bound's motion)
+        warm_start : a previous solution to start from
+        multipliers : start from ``warm_start``'s multipliers too (IPOPT's warm start: for a
+            re-solve of the same objective with slightly changed limits)
+        """
+        tmax = np.asarray(torque_max, dtype=float)
+        weights = [1.0, 0.0] if duration is None else [0.0, 1.0]
+        lbx, ubx = self._bounds(duration)
+        if x0 is None:
+            x0 = warm_start.x.copy() if warm_start is not None else self.x_guess.copy()
+        x0 = np.clip(x0, lbx, ubx)
+        args = dict(
+            x0=x0, p=np.concatenate([tmax, weights]), lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg
+        )
+        solver = self.solver
+        if multipliers and warm_start is not None:
+            solver = self.solver_warm
+            args.update(lam_x0=warm_start.lam_x, lam_g0=warm_start.lam_g)
+        t0 = time.perf_counter()
+        res = solver(**args)
+        wall = time.perf_counter() - t0
+        stats = solver.stats()
+        xs = np.asarray(res["x"]).ravel()
+        N = self.intervals
+        blocks = xs[1:].reshape(3, N + 1, 3)
+        return FreePathSolution(
+            duration=float(xs[0]),
+            u=self.u.copy(),
+            z=blocks[0],
+            z1=blocks[1],
+            z2=blocks[2],
+            x=xs,
+            lam_g=np.asarray(res["lam_g"]).ravel(),
+            lam_x=np.asarray(res["lam_x"]).ravel(),
+            status=str(stats.get("return_status", "")),
+            iterations=int(stats.get("iter_count", -1)),
+            wall_time=wall,
+            success=bool(stats.get("success", False)),
+        )

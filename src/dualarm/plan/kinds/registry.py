@@ -1,0 +1,161 @@
+"""The registry of trajectory kinds: every place that accepts ``--trajectory`` reads it here.
+
+One :class:`Kind` per trajectory kind (docs/architecture.md, "How to add a trajectory kind"):
+its methods and default method, how it plans (``optimize``) and how it builds a reference for a
+given duration (``simulate -T``, ``animate -T``). Planners are named as ``module:function`` and
+imported on first use, so that a kind whose module is heavy, or absent, costs nothing until asked
+for.
+
+| kind | methods (default first) | what |
+|---|---|---|
+| cubic, quintic | ga, bisect, exact | the paper's polynomials (eq. 14-17), :mod:`dualarm.plan.kinds.cubic_quintic` |
+| topp | lp | time-optimal along the path, smoothed and made trackable, :mod:`dualarm.plan.kinds.topp.topp_kind` |
+| spline | cmaes | a B-spline time law s(t) searched by CMA-ES on the closed loop, :mod:`dualarm.plan.kinds.spline` |
+| free | ocp | the path itself free: optimal control, :mod:`dualarm.plan.kinds.free.free_kind` |
+
+A reference *for a given duration* T is the kind's shape time-scaled to T: the polynomial of
+duration T for cubic/quintic; for topp, spline and free the optimised (closed-loop-verified)
+reference stretched in time to T (exact for a piecewise polynomial: the spline's time law
+s(t/T) keeps its optimised control points), so ``simulate -t topp -T T`` first plans.
+
+Every planner returns a :class:`~dualarm.plan.result.PlanResult` and takes
+``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants)``;
+``plants`` (closed loops of plant variants sharing the controller's model) is accepted by the
+closed-loop-verified kinds topp, spline and free.
+
+A kind with a ``robust`` planner (same arguments, ``plants`` a
+:class:`~dualarm.plan.robust.plants.PlantSet` of training plants or None) answers
+``optimize(..., robust=True)``: the shortest T_f feasible on all N plants sampled from the
+scenario's [uncertainty] set, with its certificate and validation (``PlanResult.robust``).
+``robust_options`` are the kind's own settings for it: topp's ṡ² spline gets 320 knot
+intervals on 2001 grid points, fine enough to learn the short torque kick of an initial grasp
+error near s = 0 (with 40 intervals the margin it learns there spans the first interval, 2.5 %
+of the path, and the robust topp on ``uncertain`` comes out 1.6 x slower); the spline learns
+from 3 shaping plants (each costs a rollout per CMA-ES candidate).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from dualarm.errors import DualArmError
+
+
+@dataclass(frozen=True)
+class Kind:
+    """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
+    first is the default where the method does not decide), the planner as ``module:function``,
+    ``requires``, a module that must exist for the planner to work (None: always),
+    ``robust``, the robust planner as ``module:function`` (None: the kind has none), and
+    ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
+
+    name: str
+    methods: tuple[str, ...]
+    summary: str
+    planner: str
+    loops: tuple[str, ...] = ("closed",)
+    requires: str | None = None
+    seeded: bool = False
+    polynomial: bool = False
+    label: str = ""
+    robust: str | None = None
+    robust_options: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def default_method(self) -> str:
+        return self.methods[0]
+
+    @property
+    def available(self) -> bool:
+        """Whether the planner's modules are installed (``free`` comes with its own module)."""
+        mod = self.requires or self.planner.split(":")[0]
+        return importlib.util.find_spec(mod) is not None
+
+    def check_method(self, method: str | None) -> str:
+        """``method`` (None: the default) when this kind has it; DualArmError naming both."""
+        m = self.default_method if method is None else method
+        if m not in self.methods:
+            raise DualArmError(
+                f"method {m!r} is not one of the {self.name} kind's methods "
+                f"({', '.join(self.methods)})"
+            )
+        return m
+
+    def load_planner(self) -> Callable[..., Any]:
+        if self.requires is not None and importlib.util.find_spec(self.requires) is None:
+            raise DualArmError(
+                f"the {self.label or self.name + ' planner'} is not available (module "
+                f"{self.requires} is missing), so --trajectory {self.name} cannot run"
+            )
+        return _load(self.planner)
+
+    def load_robust_planner(self) -> Callable[..., Any]:
+        """The robust planner; DualArmError (bad input) when this kind has none."""
+        if self.robust is None:
+            have = ", ".join(k for k, v in KINDS.items() if v.robust is not None)
+            raise DualArmError(f"the {self.name} kind has no robust planner (robust kinds: {have})")
+        self.load_planner()  # the kind's own modules must be there
+        return _load(self.robust)
+
+
+def _load(target: str) -> Callable[..., Any]:
+    module, func = target.split(":")
+    return getattr(importlib.import_module(module), func)
+
+
+_POLY = "dualarm.plan.kinds.cubic_quintic:plan_polynomial"
+_POLY_ROBUST = "dualarm.plan.kinds.cubic_quintic:plan_polynomial_robust"
+_VERIFIED_ROBUST = "dualarm.plan.kinds.robust_kinds:plan_robust_verified"
+KINDS: dict[str, Kind] = {
+    "cubic": Kind(
+        "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
+        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
+    ),
+    "quintic": Kind(
+        "quintic", ("ga", "bisect", "exact"), "the paper's quintic (eq. 16-17)", _POLY,
+        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
+    ),
+    "topp": Kind(
+        "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
+        "from the closed loop", "dualarm.plan.kinds.topp.topp_kind:plan_topp", robust=_VERIFIED_ROBUST,
+        robust_options=(("intervals", 320), ("grid", 2001)),
+    ),
+    "spline": Kind(
+        "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
+        "closed loop", "dualarm.plan.kinds.spline:plan_spline", seeded=True,
+        robust=_VERIFIED_ROBUST, robust_options=(("shaping", 3),),
+    ),
+    "free": Kind(
+        "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "
+        "closed loop", "dualarm.plan.kinds.free.free_kind:plan_free", requires="dualarm.plan.kinds.free.ocp",
+        label="free-path planner",
+    ),
+}  # fmt: skip
+"""Every trajectory kind, by name."""
+
+
+METHOD_LABELS = {"ga": "GA", "bisect": "bisection", "exact": "exact", "lp": "LP", "cmaes": "CMA-ES"}
+"""How reports name the methods."""
+
+
+def kind_names() -> tuple[str, ...]:
+    return tuple(KINDS)
+
+
+def get_kind(name: str) -> Kind:
+    """The kind called ``name``; DualArmError (bad input) naming the known ones."""
+    try:
+        return KINDS[name]
+    except (KeyError, TypeError):
+        raise DualArmError(
+            f"trajectory kind must be one of {', '.join(KINDS)}, got {name!r}"
+        ) from None
+
+
+def available_kinds() -> tuple[str, ...]:
+    """The kinds whose planner can run here."""
+    return tuple(k for k, v in KINDS.items() if v.available)

@@ -1,0 +1,154 @@
+"""Robust planning of the closed-loop-verified kinds (topp, spline): a shape learned from the
+hardest plants, stretched in time until it holds on all N training plants.
+
+1. **Nominal.** The kind's own plan on the scenario's plant (reported as the nominal T_f).
+2. **Shape.** The hardest plants of an independent *shaping* draw (seed stream ``SHAPING`` of
+   the [uncertainty] set, ``pool`` plants, default N) are the ones with the smallest margins
+   when executing the nominal plan; the kind plans again on the nominal plant plus the
+   ``shaping`` hardest (default ``SHAPING_PLANTS``): topp learns its torque margins along s
+   from the worst of them (:func:`~dualarm.plan.kinds.topp.topp_kind.topp_plan`), the spline's CMA-ES scores
+   each candidate by its worst plant, and both end with the closed-loop time-stretch bisection
+   over those plants (:mod:`dualarm.plan.kinds.verify`).
+3. **Stretch.** The shape's time stretch is the one decision left: the robust search of
+   :func:`~dualarm.plan.robust.scenario_approach.robust_plan` (screening, bisection on the active
+   plants, every training plant checked at the answer, constraint generation) finds the shortest
+   stretched duration feasible on all N training plants, checks monotonicity there (every plant just
+   above the answer, the hardest up to the upper bound, the binding one just below) and
+   validates the answer on M fresh plants.
+
+**The certificate.** The shape depends only on the nominal plant and the shaping plants, which
+are drawn independently of the N training plants. Given the shape, the decision is the scalar
+duration T of its time stretch, and feasibility is monotone in T (checked, as for the
+polynomials); the answer T* is the largest of the training plants' own minima. The scalar
+scenario bound therefore holds as for cubic and quintic: P(V(T*) > ε) <= (1 - ε)^N, so
+ε = 1 - (1 - confidence)^(1/N). Had the shape been learned on the training plants themselves,
+the answer would be a function of the K shaping plants and the binding one, and only a
+compression bound, C(N, K + 1) (1 - ε)^(N - K - 1) <= 1 - confidence, would hold: ε about 0.14
+instead of 0.023 for N = 300, K = 8 at 99.9 %. The nominal plant is a deterministic extra
+constraint (the stretch never goes below the shape's own minimum on it), which the bound
+allows. Units: s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from dualarm.errors import DualArmError
+from dualarm.plan.kinds.registry import get_kind
+from dualarm.plan.kinds.verify import StretchProblem
+from dualarm.plan.result import PlanResult, verified_result
+from dualarm.plan.robust.plants import SHAPING, PlantSet, require_uncertainty
+from dualarm.plan.robust.scenario_approach import EPSILON_FORMULA, bisection_solve, robust_plan
+from dualarm.plan.search.duration_search import bisect
+from dualarm.scenario import Scenario
+from dualarm.sim import ClosedLoop
+
+SHAPING_PLANTS = 8
+"""How many of the shaping pool's hardest plants the shape is learned on (with the nominal)."""
+SHAPE_FORMULA = (
+    EPSILON_FORMULA + "; the decision is the time stretch of a shape learned on the nominal plant "
+    "and on plants drawn independently of the N (the shaping stream), so it holds given the shape"
+)
+
+
+def hardest_plants(margins: np.ndarray, count: int) -> list[int]:
+    """The indices of the ``count`` smallest entries of ``margins`` (P,), smallest first
+    (ties in index order)."""
+    order = np.argsort(np.asarray(margins, dtype=float), kind="stable")
+    return [int(i) for i in order[: max(0, int(count))]]
+
+
+def plan_robust_verified(
+    sc: Scenario,
+    kind: str,
+    method: str,
+    loop: str,
+    seed: int,
+    *,
+    bounds: tuple[float, float],
+    tol: float = 1e-6,
+    callback: Callable[[Any], None] | None = None,
+    closed_loop: ClosedLoop | None = None,
+    plants: PlantSet | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> PlanResult:
+    """The registry's robust planner of topp and spline (see the module docstring).
+
+    ``plants``: the N training plants (default the scenario's training stream); ``options``:
+    the kind's own (passed to its planner; the kind's ``robust_options`` in the registry where
+    not given) plus ``shaping`` (how many of the hardest shaping
+    plants, default ``SHAPING_PLANTS``; 0: the nominal plant alone) and ``pool`` (how many
+    shaping plants are drawn and screened, default N).
+    """
+    spec = require_uncertainty(sc)
+    k = get_kind(kind)
+    opts = {**dict(k.robust_options), **dict(options or {})}
+    count, pool_size = _robust_options(opts, kind, len(plants) if plants else spec.samples)
+    planner = k.load_planner()
+    t0 = time.perf_counter()
+    cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
+    common = dict(bounds=bounds, tol=tol, callback=callback, closed_loop=cl, options=opts)
+    nominal = planner(sc, kind, method, loop, seed, **common)
+    pool = PlantSet(sc, pool_size, stream=SHAPING)
+    screen = pool.evaluate([nominal.reference])
+    chosen = hardest_plants(screen.worst[0], min(count, len(pool)))
+    loops = [cl, *(pool.closed_loops[i] for i in chosen)]
+    shaped = planner(sc, kind, method, loop, seed, **common, plants=loops)
+    problem = StretchProblem(shaped.reference, [cl], kind)
+    floor = bisect(problem, bounds, tol).duration  # the shape's own minimum on the nominal plant
+    shape_wall = time.perf_counter() - t0
+    search, summary = robust_plan(
+        problem, bisection_solve(tol), (floor, bounds[1]), tol=tol, plants=plants
+    )
+    T = search.duration
+    summary = dataclasses.replace(
+        summary,
+        nominal_duration=nominal.duration,
+        epsilon_formula=SHAPE_FORMULA,
+        search_wall_time=shape_wall + summary.search_wall_time,
+    )
+    details = {
+        **shaped.details,
+        "shape_duration": shaped.duration,
+        "shape_nominal_duration": floor,
+        "robust_stretch": T / shaped.reference.duration,
+        "shaping": {
+            "stream": "shaping",
+            "pool": len(pool),
+            "plants": chosen,
+            "nominal_margins": [float(screen.worst[0][i]) for i in chosen],
+        },
+    }
+    if "bound_duration" in details:  # the answer's ratio, not the shape's
+        details["ratio_to_bound"] = T / details["bound_duration"]
+    rollouts = nominal.evaluations + shaped.evaluations + pool.rollouts + problem.evaluations
+    res = verified_result(
+        sc.name,
+        kind,
+        method,
+        nominal.seed,
+        search.evaluation,
+        problem.trajectory(T),
+        rollouts + summary.rollouts,
+        time.perf_counter() - t0,
+        notes=shaped.notes + search.notes,
+        details=details,
+        history=shaped.history,
+        closed_loop=cl,
+    )
+    return dataclasses.replace(res, robust=summary)
+
+
+def _robust_options(opts: dict[str, Any], kind: str, samples: int) -> tuple[int, int]:
+    """Pop ``shaping`` and ``pool`` from the options; (shaping plants, pool size), checked."""
+    count = opts.pop("shaping", SHAPING_PLANTS)
+    pool = opts.pop("pool", samples)
+    for name, v, least in (("shaping", count, 0), ("pool", pool, 1)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < least:
+            raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
+    return int(count), int(pool)
