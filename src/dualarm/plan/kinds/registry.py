@@ -2,16 +2,16 @@
 
 One :class:`Kind` per trajectory kind (docs/architecture.md, "How to add a trajectory kind"):
 its methods and default method, how it plans (``optimize``) and how it builds a reference for a
-given duration (``simulate -T``, ``animate -T``). Planners are named as ``module:function`` and
-imported on first use, so that a kind whose module is heavy, or absent, costs nothing until asked
-for.
+given duration (``simulate -T``, ``animate -T``). The registry holds each kind's planner
+itself; a kind whose solver is heavy, or absent, imports it on first use (the free kind's
+CasADi problem, :mod:`dualarm.plan.kinds.free.free_kind`), and ``requires`` names it.
 
-| kind | methods (default first) | what |
+| kind | methods (default first) | what (its planner, in this package) |
 |---|---|---|
-| cubic, quintic | ga, bisect, exact | the paper's polynomials (eq. 14-17), :mod:`dualarm.plan.kinds.cubic_quintic` |
-| topp | lp | time-optimal along the path, smoothed and made trackable, :mod:`dualarm.plan.kinds.topp.topp_kind` |
-| spline | cmaes | a B-spline time law s(t) searched by CMA-ES on the closed loop, :mod:`dualarm.plan.kinds.spline` |
-| free | ocp | the path itself free: optimal control, :mod:`dualarm.plan.kinds.free.free_kind` |
+| cubic, quintic | ga, bisect, exact | the paper's polynomials (eq. 14-17), ``cubic_quintic`` |
+| topp | lp | time-optimal along the path, smoothed and made trackable, ``topp/`` |
+| spline | cmaes | a B-spline time law s(t) searched by CMA-ES on the closed loop, ``spline`` |
+| free | ocp | the path itself free: optimal control, ``free/`` |
 
 A reference *for a given duration* T is the kind's shape time-scaled to T: the polynomial of
 duration T for cubic/quintic; for topp, spline and free the optimised (closed-loop-verified)
@@ -36,33 +36,41 @@ from 3 shaping plants (each costs a rollout per CMA-ES candidate).
 
 from __future__ import annotations
 
-import importlib
 import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 from dualarm.errors import DualArmError
+from dualarm.plan.kinds.cubic_quintic import plan_polynomial, plan_polynomial_robust
+from dualarm.plan.kinds.free.free_kind import plan_free
+from dualarm.plan.kinds.robust_kinds import plan_robust_verified
+from dualarm.plan.kinds.spline import plan_spline
+from dualarm.plan.kinds.topp.topp_kind import plan_topp
+from dualarm.plan.result import PlanResult
+
+Planner = Callable[..., PlanResult]
 
 
 @dataclass(frozen=True)
 class Kind:
     """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
-    first is the default where the method does not decide), the planner as ``module:function``,
+    first is the default where the method does not decide), the ``planner``,
     ``requires``, a module that must exist for the planner to work (None: always),
-    ``robust``, the robust planner as ``module:function`` (None: the kind has none), and
+    ``robust``, the robust planner (None: the kind has none), and
     ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
 
     name: str
     methods: tuple[str, ...]
     summary: str
-    planner: str
+    planner: Planner
     loops: tuple[str, ...] = ("closed",)
     requires: str | None = None
     seeded: bool = False
     polynomial: bool = False
     label: str = ""
-    robust: str | None = None
+    robust: Planner | None = None
     robust_options: tuple[tuple[str, Any], ...] = ()
 
     @property
@@ -71,9 +79,8 @@ class Kind:
 
     @property
     def available(self) -> bool:
-        """Whether the planner's modules are installed (``free`` comes with its own module)."""
-        mod = self.requires or self.planner.split(":")[0]
-        return importlib.util.find_spec(mod) is not None
+        """Whether the module the planner needs is installed (``free`` needs its own)."""
+        return self.requires is None or importlib.util.find_spec(self.requires) is not None
 
     def check_method(self, method: str | None) -> str:
         """``method`` (None: the default) when this kind has it; DualArmError naming both."""
@@ -85,31 +92,28 @@ class Kind:
             )
         return m
 
-    def load_planner(self) -> Callable[..., Any]:
-        if self.requires is not None and importlib.util.find_spec(self.requires) is None:
+    def load_planner(self) -> Planner:
+        """The planner; DualArmError (bad input) when the module it needs is missing."""
+        if not self.available:
             raise DualArmError(
                 f"the {self.label or self.name + ' planner'} is not available (module "
                 f"{self.requires} is missing), so --trajectory {self.name} cannot run"
             )
-        return _load(self.planner)
+        return self.planner
 
-    def load_robust_planner(self) -> Callable[..., Any]:
+    def load_robust_planner(self) -> Planner:
         """The robust planner; DualArmError (bad input) when this kind has none."""
         if self.robust is None:
             have = ", ".join(k for k, v in KINDS.items() if v.robust is not None)
             raise DualArmError(f"the {self.name} kind has no robust planner (robust kinds: {have})")
         self.load_planner()  # the kind's own modules must be there
-        return _load(self.robust)
+        return self.robust
 
 
-def _load(target: str) -> Callable[..., Any]:
-    module, func = target.split(":")
-    return getattr(importlib.import_module(module), func)
-
-
-_POLY = "dualarm.plan.kinds.cubic_quintic:plan_polynomial"
-_POLY_ROBUST = "dualarm.plan.kinds.cubic_quintic:plan_polynomial_robust"
-_VERIFIED_ROBUST = "dualarm.plan.kinds.robust_kinds:plan_robust_verified"
+_POLY = plan_polynomial
+_POLY_ROBUST = plan_polynomial_robust
+_TOPP_ROBUST = (("intervals", 320), ("grid", 2001))
+_SPLINE_ROBUST = (("shaping", 3),)
 KINDS: dict[str, Kind] = {
     "cubic": Kind(
         "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
@@ -121,17 +125,19 @@ KINDS: dict[str, Kind] = {
     ),
     "topp": Kind(
         "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
-        "from the closed loop", "dualarm.plan.kinds.topp.topp_kind:plan_topp", robust=_VERIFIED_ROBUST,
-        robust_options=(("intervals", 320), ("grid", 2001)),
+        "from the closed loop", plan_topp,
+        robust=partial(plan_robust_verified, planner=plan_topp, robust_options=_TOPP_ROBUST),
+        robust_options=_TOPP_ROBUST,
     ),
     "spline": Kind(
         "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
-        "closed loop", "dualarm.plan.kinds.spline:plan_spline", seeded=True,
-        robust=_VERIFIED_ROBUST, robust_options=(("shaping", 3),),
+        "closed loop", plan_spline, seeded=True,
+        robust=partial(plan_robust_verified, planner=plan_spline, robust_options=_SPLINE_ROBUST),
+        robust_options=_SPLINE_ROBUST,
     ),
     "free": Kind(
         "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "
-        "closed loop", "dualarm.plan.kinds.free.free_kind:plan_free", requires="dualarm.plan.kinds.free.ocp",
+        "closed loop", plan_free, requires="dualarm.plan.kinds.free.ocp",
         label="free-path planner",
     ),
 }  # fmt: skip

@@ -6,9 +6,9 @@ hardest plants, stretched in time until it holds on all N training plants.
    the [uncertainty] set, ``pool`` plants, default N) are the ones with the smallest margins
    when executing the nominal plan; the kind plans again on the nominal plant plus the
    ``shaping`` hardest (default ``SHAPING_PLANTS``): topp learns its torque margins along s
-   from the worst of them (:func:`~dualarm.plan.kinds.topp.topp_kind.topp_plan`), the spline's CMA-ES scores
-   each candidate by its worst plant, and both end with the closed-loop time-stretch bisection
-   over those plants (:mod:`dualarm.plan.kinds.verify`).
+   from the worst of them (:func:`~dualarm.plan.kinds.topp.topp_kind.topp_plan`), the
+   spline's CMA-ES scores each candidate by its worst plant, and both end with the closed-loop
+   time-stretch bisection over those plants (:mod:`dualarm.plan.kinds.verify`).
 3. **Stretch.** The shape's time stretch is the one decision left: the robust search of
    :func:`~dualarm.plan.robust.scenario_approach.robust_plan` (screening, bisection on the active
    plants, every training plant checked at the answer, constraint generation) finds the shortest
@@ -39,7 +39,6 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.plan.kinds.registry import get_kind
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.plan.robust.plants import SHAPING, PlantSet, require_uncertainty
@@ -70,6 +69,8 @@ def plan_robust_verified(
     loop: str,
     seed: int,
     *,
+    planner: Callable[..., PlanResult],
+    robust_options: tuple[tuple[str, Any], ...] = (),
     bounds: tuple[float, float],
     tol: float = 1e-6,
     callback: Callable[[Any], None] | None = None,
@@ -79,17 +80,16 @@ def plan_robust_verified(
 ) -> PlanResult:
     """The registry's robust planner of topp and spline (see the module docstring).
 
-    ``plants``: the N training plants (default the scenario's training stream); ``options``:
-    the kind's own (passed to its planner; the kind's ``robust_options`` in the registry where
-    not given) plus ``shaping`` (how many of the hardest shaping
-    plants, default ``SHAPING_PLANTS``; 0: the nominal plant alone) and ``pool`` (how many
+    ``planner``: the kind's own planner; ``robust_options``: its options for a robust plan
+    (the registry binds both, :data:`~dualarm.plan.kinds.registry.KINDS`). ``plants``: the N
+    training plants (default the scenario's training stream); ``options``: the kind's own (passed to
+    its planner; ``robust_options`` where not given) plus ``shaping`` (how many of the hardest
+    shaping plants, default ``SHAPING_PLANTS``; 0: the nominal plant alone) and ``pool`` (how many
     shaping plants are drawn and screened, default N).
     """
     spec = require_uncertainty(sc)
-    k = get_kind(kind)
-    opts = {**dict(k.robust_options), **dict(options or {})}
+    opts = {**dict(robust_options), **dict(options or {})}
     count, pool_size = _robust_options(opts, kind, len(plants) if plants else spec.samples)
-    planner = k.load_planner()
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
     common = dict(bounds=bounds, tol=tol, callback=callback, closed_loop=cl, options=opts)
