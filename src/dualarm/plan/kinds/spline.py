@@ -34,7 +34,7 @@ import numpy as np
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.kinds.verify import Tightened, as_closed_loops, check_within_bounds, tighten
 from dualarm.plan.path.path_checks import is_rest_to_rest
-from dualarm.plan.path.toppra_bound import TimeOptimalBound, time_optimal_bound
+from dualarm.plan.path.toppra_bound import TimeOptimalBound, bound_on_loop
 from dualarm.plan.result import PlanResult, check_options, verified_result
 from dualarm.plan.search.ga import GenerationStats
 from dualarm.scenario import Scenario
@@ -215,7 +215,7 @@ def spline_plan(
     if n < 1 or int(budget) < 1:
         raise DualArmError(f"need control_points >= 1 and budget >= 1, got {n}, {budget}")
     loops = as_closed_loops(closed_loops if closed_loops is not None else ClosedLoop(scenario))
-    bound = time_optimal_bound(scenario, closed_loop=loops[0])
+    bound = bound_on_loop(scenario, loops[0])
     Tb = bound.duration
     lo, hi = bounds if bounds is not None else scenario.optimizer.duration_bounds
     span = (max(lo, T_RANGE[0] * Tb), min(hi, T_RANGE[1] * Tb))

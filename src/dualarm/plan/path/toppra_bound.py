@@ -167,6 +167,13 @@ def time_optimal_bound(
     DualArmError : the task is not rest-to-rest, or bad arguments.
     """
     scenario = as_scenario(scenario)
+    _check_request(scenario, grid_points, check_points)
+    t_start = time.perf_counter()
+    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    return bound_on_loop(scenario, loop, grid_points, check_points, started=t_start)
+
+
+def _check_request(scenario: Scenario, grid_points: int, check_points: int) -> None:
     if not is_rest_to_rest(scenario):
         raise DualArmError(
             "the time-optimal bound needs a rest-to-rest task "
@@ -176,13 +183,26 @@ def time_optimal_bound(
         raise DualArmError(
             f"need grid_points >= 3 and check_points >= 2, got {grid_points}, {check_points}"
         )
-    t_start = time.perf_counter()
-    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+
+
+def bound_on_loop(
+    scenario: Scenario,
+    loop: ClosedLoop,
+    grid_points: int = 1000,
+    check_points: int = 20001,
+    *,
+    started: float | None = None,
+) -> TimeOptimalBound:
+    """:func:`time_optimal_bound` of ``scenario``'s task with the model of ``loop``, a closed
+    loop already built (the planners' entry: they hold one). ``started``: the
+    :func:`time.perf_counter` its ``wall_time`` counts from (default now)."""
+    _check_request(scenario, grid_points, check_points)
+    check_motion(scenario)
+    t_start = time.perf_counter() if started is None else started
     limits = loop.model.limits
     tmax, vmax = limits[3], limits[2]
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
-    check_motion(scenario)
     s = np.linspace(0.0, 1.0, int(grid_points))
     coeffs = path_coefficients(loop, s, check_limits=True)
     static_check(s, coeffs[2], tmax)

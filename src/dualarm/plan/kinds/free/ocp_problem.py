@@ -36,7 +36,7 @@ from dualarm.errors import DualArmError
 from dualarm.plan.kinds.free import ocp_layout as layout
 from dualarm.plan.kinds.free.ocp_model import local_functions, reach_bounds
 from dualarm.plan.path.path_checks import is_rest_to_rest
-from dualarm.plan.path.toppra_bound import TimeOptimalBound, time_optimal_bound
+from dualarm.plan.path.toppra_bound import TimeOptimalBound, bound_on_loop
 from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
@@ -158,7 +158,7 @@ class FreePathProblem:
             raise DualArmError("the task's start and goal coincide: there is no motion to plan")
         t0 = time.perf_counter()
         if bound is None:
-            bound = time_optimal_bound(sc, closed_loop=closed_loop)
+            bound = bound_on_loop(sc, closed_loop)
         self.bound_duration = float(bound.duration)
         self._bound_reference = bound.reference()
         self.closed_loop = closed_loop

@@ -47,7 +47,7 @@ from dualarm.plan.kinds.verify import (
     tighten,
 )
 from dualarm.plan.path.path_checks import is_rest_to_rest
-from dualarm.plan.path.toppra_bound import time_optimal_bound
+from dualarm.plan.path.toppra_bound import bound_on_loop
 from dualarm.plan.result import PlanResult, check_options, verified_result
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
@@ -131,14 +131,6 @@ def feedback_along_s(
     return maximum_filter1d(hi, window, axis=0), minimum_filter1d(lo, window, axis=0)
 
 
-def _weights(scenario: Scenario, lp_s: np.ndarray, closed_loop: ClosedLoop) -> tuple:
-    """The bound (toppra) and the LP weights x_bound^(-3/2), x_bound capped below at 5 % of
-    its peak (the gradient of T = ∫ ds / √x at the bound, finite at the ends)."""
-    bound = time_optimal_bound(scenario, closed_loop=closed_loop)
-    x = np.interp(lp_s, bound.s_grid, bound.sd**2)
-    return bound, np.maximum(x, 0.05 * x.max()) ** -1.5
-
-
 def topp_plan(
     scenario: Scenario,
     *,
@@ -169,7 +161,11 @@ def topp_plan(
     start, goal = as_array(scenario.task.start), as_array(scenario.task.goal)
     tmax = loops[0].model.limits[3]
     lp_s = np.linspace(0.0, 1.0, int(grid))
-    bound, w = _weights(scenario, lp_s, loops[0])
+    bound = bound_on_loop(scenario, loops[0])  # toppra, on the controller's model
+    # the LP weights x_bound^(-3/2), x_bound capped below at 5 % of its peak (the gradient of
+    # T = ∫ ds / √x at the bound, finite at the ends)
+    x = np.interp(lp_s, bound.s_grid, bound.sd**2)
+    w = np.maximum(x, 0.05 * x.max()) ** -1.5
     lp = PathLP(loops[0], grid, intervals, weights=w)
     U = L = np.zeros((len(lp_s), 6))
     history: list[dict[str, Any]] = []
