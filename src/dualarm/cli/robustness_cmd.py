@@ -83,9 +83,9 @@ def robustness(
     import numpy as np
 
     from dualarm.errors import DualArmError
-    from dualarm.plan.montecarlo import monte_carlo
     from dualarm.plan.optimize import reference_for
-    from dualarm.plan.plants import require_uncertainty
+    from dualarm.plan.robust.montecarlo import monte_carlo
+    from dualarm.plan.robust.plants import require_uncertainty
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
     from dualarm.uncertainty import MAX_SAMPLES, samples_estimate
@@ -178,7 +178,7 @@ def _print(mc: Any) -> None:
 
 def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
     from dualarm.report.export import ensure_dir
-    from dualarm.study.robust import envelope_figures
+    from dualarm.study.robust_rows import envelope_figures
 
     ensure_dir(out)
     return envelope_figures(

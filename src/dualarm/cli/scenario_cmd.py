@@ -44,7 +44,7 @@ def scenario_check(
     that the robot can hold the object still at the start, the goal and along the path, its
     gravity torque with the object's weight inside torque_max (exit 1)."""
     from dualarm.cli.checks import check_statics
-    from dualarm.plan.problem import check_path
+    from dualarm.plan.path.path_checks import check_path
     from dualarm.scenario import load_scenario
 
     sc = load_scenario(scenario or path)

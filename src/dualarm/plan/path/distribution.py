@@ -41,7 +41,7 @@ most central distribution; at binding points that slack is 0).
 
 **Polynomial kinds** (:func:`distributed_polynomial_optimum`): rest to rest with the paper's
 time law s = p(t/T) (eq. 14-17), τ(u) = G̃(u) + D(u)/T² + M(u) λ_u and q̇ = V(u)/T
-(docs/architecture.md, *The exact optimum*; :class:`~dualarm.plan.problem.PathProfile`). With
+(docs/architecture.md, *The exact optimum*; :class:`~dualarm.plan.search.path_profile.PathProfile`). With
 w = 1/T² every point's limits are linear in (w, λ_u), so the largest feasible w at each u is
 one small LP; all of them are one block-separable LP, T* = 1/√(min_u w_u), polished around
 the tightest grid point by bounded scalar maximisation.
@@ -63,7 +63,7 @@ from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array, as_scenario
 
 if TYPE_CHECKING:
-    from dualarm.plan.problem import PathProfile
+    from dualarm.plan.search.path_profile import PathProfile
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -946,7 +946,7 @@ def distributed_polynomial_optimum(
 
     Parameters
     ----------
-    profile : :class:`~dualarm.plan.problem.PathProfile` of the kind (its grid u, its sampled
+    profile : :class:`~dualarm.plan.search.path_profile.PathProfile` of the kind (its grid u, its sampled
         q, G̃, D, V are reused)
     distribution : "min_norm" (λ = 0; then T* equals ``profile.required_duration()`` without
         grasp limits) or "optimal"
