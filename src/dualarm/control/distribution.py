@@ -126,18 +126,19 @@ def grasp_constrained_internal(
     GN: np.ndarray,
     grasp: GraspParams,
     force_scale: float = 1.0,
+    backoff: float = GRASP_BACKOFF,
 ) -> np.ndarray:
     """λ (N, 3) minimising Σ_k ρ_k + w σ_k subject to |τ0 + M λ|_j <= ρ_k τmax_j and the grasp
     limits on the contact wrenches contact0 + GN λ (N, 6) relaxed by σ_k >= 0 [N, N m]: one
     sparse LP over all N samples (HiGHS). ``contact0`` (N, 6): the minimum-norm contact-frame
     wrenches; ``GN`` (6, 3): contact-frame wrench of a unit λ; the limits are tightened by
-    GRASP_BACKOFF (``force_scale`` [N]: the object's weight)."""
+    ``backoff`` (``force_scale`` [N]: the object's weight)."""
     b = np.asarray(tau0, float) / tau_max
     A = np.asarray(M, float) / tau_max[:, None]
     n = len(b)
     fmin, fmax, mu, mmax = grasp.bounds()
-    d = GRASP_BACKOFF * force_scale
-    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - GRASP_BACKOFF)
+    d = backoff * force_scale
+    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - backoff)
     nv = 5  # λ (3), ρ, σ per sample
     blocks_A, rhs = [], []
     # torque: ±(b + A λ) - ρ <= 0
@@ -196,10 +197,12 @@ def plan_internal_wrench(
     q: np.ndarray,
     tau0: np.ndarray,
     grasp: GraspParams | None = None,
+    backoff: float = GRASP_BACKOFF,
 ) -> np.ndarray:
     """F_int (N, 6) in the object frame (each arm's (f_x, f_y, m)) for the reference samples
     (z, ż, z̈) (N, 3) with their joint angles q (N, 6) and minimum-norm torques τ0 (N, 6): the
-    optimal distribution of this module's docstring, with the grasp limits when given."""
+    optimal distribution of this module's docstring, with the grasp limits when given, kept
+    ``backoff`` inside them (the controller's GRASP_BACKOFF; 0 for the ideal distribution)."""
     tau_max = system.limits[3]
     M = internal_torque_map(system, q, z[:, 2])
     if grasp is None:
@@ -209,6 +212,7 @@ def plan_internal_wrench(
         F0 = to_base_frame(min_norm_wrenches(system, z, zd, zdd), -z[:, 2])
         weight = max(system.body.mass * system.body.gravity, 1.0)
         lam = grasp_constrained_internal(
-            tau0, M, tau_max, F0 @ G.T, G @ internal_basis(system.grasp.points), grasp, weight
-        )
+            tau0, M, tau_max, F0 @ G.T, G @ internal_basis(system.grasp.points), grasp, weight,
+            backoff,
+        )  # fmt: skip
     return lam @ internal_basis(system.grasp.points).T

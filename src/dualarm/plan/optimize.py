@@ -5,6 +5,7 @@ kind; the kind's planner comes from the registry (:mod:`dualarm.plan.kinds.regis
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -85,7 +86,7 @@ def optimize(
         planner = kind.load_planner()
         if isinstance(plants, PlantSet):
             plants = plants.closed_loops
-    return planner(
+    result = planner(
         sc,
         kind.name,
         method,
@@ -98,6 +99,7 @@ def optimize(
         plants=plants,
         options=options,
     )
+    return dataclasses.replace(result, load_distribution=sc.controller.load_distribution)
 
 
 def _checked(

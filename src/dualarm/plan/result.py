@@ -101,6 +101,8 @@ class PlanResult:
     details: dict[str, Any] = field(default_factory=dict, repr=False)
     robust: RobustSummary | None = None
     closed_loop: ClosedLoop | None = field(default=None, repr=False)
+    load_distribution: str = "min_norm"
+    """The controller's load distribution the answer used (DESIGN §13)."""
     """The scenario's closed loop the plan was made with (its model gives :meth:`plan`)."""
 
     def plan(self, rate: float | None = None) -> RobotPlan:
@@ -131,6 +133,7 @@ class PlanResult:
             "loop": self.loop,
             "seed": self.seed,
             "duration": self.duration,
+            "load_distribution": self.load_distribution,
             "feasible": self.feasible,
             "coefficients": self.coefficients,
             "binding": self.binding.to_dict() if self.binding else None,

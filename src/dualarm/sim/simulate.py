@@ -13,7 +13,7 @@ from dataclasses import replace
 import numba
 import numpy as np
 
-from dualarm.control.distribution import plan_internal_wrench
+from dualarm.control.distribution import GRASP_BACKOFF, plan_internal_wrench
 from dualarm.errors import DualArmError, SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.grasp import to_base_frame
@@ -328,6 +328,21 @@ class ClosedLoop:
         Raises UnreachableError where the path leaves an arm's workspace or is singular.
         """
         return _inverse_dynamics(self, z, zd, zdd)
+
+    def planned_inverse_dynamics(
+        self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, *, ideal: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, q̇, τ) (N, 6) along (z, ż, z̈) (N, 3) with the loop's load distribution: the
+        minimum-norm inverse dynamics plus, with ``optimal``, J_Bᵀ F_int of the controller's
+        planned internal wrench at these samples (its open loop, DESIGN §13). ``ideal``: on the
+        grasp limits themselves, without the controller's back-off (bounds)."""
+        q, qd, tau = self.inverse_dynamics(z, zd, zdd)
+        if self.distribution == "min_norm":
+            return q, qd, tau
+        backoff = 0.0 if ideal else GRASP_BACKOFF
+        fint = plan_internal_wrench(self.model, z, zd, zdd, q, tau, self.grasp, backoff)
+        JBt = np.swapaxes(self.model.jacobian_B(q), -1, -2)
+        return q, qd, tau + (JBt @ to_base_frame(fint, z[:, 2])[:, :, None])[:, :, 0]
 
     def status_text(self, code: int) -> str:
         """The reason a rollout with status ``code`` stopped ("" when it completed)."""

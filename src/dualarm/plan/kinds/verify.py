@@ -113,7 +113,7 @@ def feedback_runs(trajectory: Trajectory, loops: Sequence[ClosedLoop]) -> list[F
         n = int(bm.samples[0])
         t = cl.times(tr.t0, tr.breaks[-1])[:n]
         z, zd, zdd = tr.evaluate(t)
-        _, _, tau_ff = loops[0].inverse_dynamics(z, zd, zdd)
+        _, _, tau_ff = loops[0].planned_inverse_dynamics(z, zd, zdd)
         tau = rec["tau"][0, :n]
         st = int(bm.status[0])
         ok = st == 0 and bool(np.all(bm.margin[0] >= 0.0))

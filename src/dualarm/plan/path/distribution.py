@@ -120,6 +120,15 @@ class GraspLimits:
         object.__setattr__(self, "normal_force", (lo, hi))
 
 
+def grasp_limits_of(scenario: Scenario) -> GraspLimits | None:
+    """The scenario's ``[grasp]`` limits as :class:`GraspLimits` (None without them)."""
+    g = scenario.grasp
+    if g is None:
+        return None
+    lo, hi, _, _ = g.bounds()
+    return GraspLimits((lo, hi), g.friction, g.moment_max)
+
+
 def _check_distribution(distribution: str) -> None:
     if distribution not in DISTRIBUTIONS:
         raise DualArmError(

@@ -104,6 +104,7 @@ class TimeOptimalBound:
     grid_points: int
     wall_time: float
     limit_scale: float = 1.0
+    distribution: str = "min_norm"
     z0: np.ndarray = field(default_factory=lambda: np.zeros(3), repr=False)
     delta: np.ndarray = field(default_factory=lambda: np.zeros(3), repr=False)
 
@@ -134,6 +135,7 @@ class TimeOptimalBound:
     def to_dict(self) -> dict[str, Any]:
         return {
             "duration": self.duration,
+            "load_distribution": self.distribution,
             "max_torque_ratio": self.max_torque_ratio,
             "max_velocity_ratio": self.max_velocity_ratio,
             "grid_points": self.grid_points,
@@ -199,6 +201,8 @@ def bound_on_loop(
     _check_request(scenario, grid_points, check_points)
     check_motion(scenario)
     t_start = time.perf_counter() if started is None else started
+    if loop.distribution != "min_norm" or scenario.grasp is not None:
+        return _distributed_bound(scenario, loop, check_points, t_start)
     limits = loop.model.limits
     tmax, vmax = limits[3], limits[2]
     z0 = as_array(scenario.task.start)
@@ -218,6 +222,42 @@ def bound_on_loop(
             break
         scale = scale / (1.0 + excess) * (1.0 - 1e-4)
     return dataclasses.replace(bound, wall_time=time.perf_counter() - t_start)
+
+
+DISTRIBUTED_INTERVALS = 400
+"""Grid intervals of the bound with the internal wrench free or grasp limits (TOPP-RA with
+HiGHS, :mod:`dualarm.plan.path.distribution`): within 0.1 % of 1000 on ``paper``, in a third
+of the time."""
+GRASP_CHECK_POINTS = 2001
+"""Re-check samples with grasp limits (the distribution is then one LP over all samples)."""
+
+
+def _distributed_bound(
+    scenario: Scenario, loop: ClosedLoop, check_points: int, t_start: float
+) -> TimeOptimalBound:
+    """The bound with the scenario's load distribution and grasp limits (DESIGN §13), its
+    torques re-checked on a fine time grid with the controller's own distribution."""
+    from dualarm.plan.path.distribution import distributed_time_optimal, grasp_limits_of
+
+    limits = loop.model.limits
+    tmax, vmax = limits[3], limits[2]
+    z0 = as_array(scenario.task.start)
+    delta = as_array(scenario.task.goal) - z0
+    n_check = int(check_points) if scenario.grasp is None else GRASP_CHECK_POINTS
+    scale = 1.0
+    for attempt in range(RETRIES + 1):
+        prof = distributed_time_optimal(
+            scenario, loop.distribution, grasp_limits_of(scenario), DISTRIBUTED_INTERVALS,
+            upper=tmax * scale, lower=-tmax * scale, system=loop.model,
+        )  # fmt: skip
+        bound = _recheck(loop, prof.s, prof.sd, z0, delta, tmax, vmax, n_check, scale)
+        excess = max(bound.max_torque_ratio, bound.max_velocity_ratio) - 1.0
+        if excess <= TORQUE_TOLERANCE or attempt == RETRIES:
+            break
+        scale = scale / (1.0 + excess) * (1.0 - 1e-4)
+    return dataclasses.replace(
+        bound, wall_time=time.perf_counter() - t_start, distribution=loop.distribution
+    )
 
 
 def _recheck(
@@ -257,13 +297,13 @@ def _recheck(
     ref = proto.reference()
     t = np.linspace(0.0, T, check_points)
     z, zd, zdd = ref.evaluate(t)
-    _, qd, tau = loop.inverse_dynamics(z, zd, zdd)
+    _, qd, tau = loop.planned_inverse_dynamics(z, zd, zdd, ideal=True)
     # Both sides of every segment boundary (the acceleration jumps there).
     sdd = proto.sdd
     zk = z0 + s[1:-1, None] * delta
     zdk = sd[1:-1, None] * delta
-    _, _, tau_l = loop.inverse_dynamics(zk, zdk, sdd[:-1, None] * delta)
-    _, _, tau_r = loop.inverse_dynamics(zk, zdk, sdd[1:, None] * delta)
+    _, _, tau_l = loop.planned_inverse_dynamics(zk, zdk, sdd[:-1, None] * delta, ideal=True)
+    _, _, tau_r = loop.planned_inverse_dynamics(zk, zdk, sdd[1:, None] * delta, ideal=True)
     tau_ratio = max(
         float(np.max(np.abs(tau) / tmax)),
         float(np.max(np.abs(tau_l) / tmax)),

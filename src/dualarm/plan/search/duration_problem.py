@@ -103,7 +103,7 @@ class DurationProblem:
             raise DualArmError(f"durations must be finite and > 0 s, got {T}")
         self.evaluations += len(T)
         if self.loop == "open":
-            if is_rest_to_rest(self.scenario):
+            if is_rest_to_rest(self.scenario) and self.closed_loop.distribution == "min_norm":
                 return [Evaluation(float(d), self.profile.margins(float(d))) for d in T]
             return [Evaluation(float(d), self._open_sampled(float(d))) for d in T]
         trajs = [self.trajectory(float(d)) for d in T]
@@ -121,7 +121,7 @@ class DurationProblem:
         t = self.closed_loop.times(tr.t0, tr.breaks[-1])
         z, zd, zdd = tr.evaluate(t)
         try:
-            q, qd, tau = self.closed_loop.inverse_dynamics(z, zd, zdd)
+            q, qd, tau = self.closed_loop.planned_inverse_dynamics(z, zd, zdd)
         except UnreachableError as exc:
             nan = np.full((3, 6), np.nan)
             return Margins(np.full((3, 6), -np.inf), nan, nan, self.limits, WORKSPACE, str(exc))

@@ -133,6 +133,8 @@ def exact(problem: DurationProblem) -> SearchResult:
     torque and velocity limit requires (rest-to-rest tasks)."""
     start = problem.evaluations
     prof = problem.profile
+    if problem.closed_loop.distribution != "min_norm":
+        return _exact_distributed(problem, start)
     T, kind, joint, u = prof.required_duration()
     T, margins = prof.smallest_feasible(T)  # its own margins decide: never contradicted
     evaluation = Evaluation(T, margins)
@@ -142,3 +144,30 @@ def exact(problem: DurationProblem) -> SearchResult:
     )
     problem.evaluations = start + 1
     return SearchResult(T, evaluation, 1, True, notes)
+
+
+def _exact_distributed(problem: DurationProblem, start: int) -> SearchResult:
+    """The open-loop optimum with the internal wrench free (DESIGN §13): the smallest T for
+    which every point of the path has a distribution inside the limits (one LP per point,
+    :func:`~dualarm.plan.path.distribution.distributed_polynomial_optimum`), then stepped up
+    until the sampled open loop with the controller's own distribution is feasible."""
+    from dualarm.plan.path.distribution import distributed_polynomial_optimum, grasp_limits_of
+
+    loop = problem.closed_loop
+    opt = distributed_polynomial_optimum(
+        problem.profile, "optimal", grasp_limits_of(problem.scenario), system=loop.model
+    )
+    T = float(opt.duration)
+    for k in range(60):
+        ev = problem.evaluate([T])[0]
+        if ev.margins.feasible:
+            break
+        T *= 1.0 + 1e-9 * 2.0**k
+    else:
+        raise InfeasibleError(f"no feasible open-loop duration near {opt.duration:.9g} s")
+    notes = (
+        f"optimal load distribution: LP optimum {opt.duration:.9g} s ({opt.binding}); "
+        f"feasible at the controller's samples from {T:.9g} s",
+    )
+    problem.evaluations = start + 1
+    return SearchResult(T, ev, 1, True, notes)

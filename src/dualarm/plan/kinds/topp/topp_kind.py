@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.errors import DualArmError
+from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.kinds.topp.phase_lp import GRID, INTERVALS, PathLP, PhaseProfile
 from dualarm.plan.kinds.verify import (
     FeedbackRun,
@@ -97,6 +97,10 @@ class ToppPlan:
             "sd_squared_spline": self.profile.to_dict(),
             "plans": list(self.history),
         }
+
+
+BACKOFF_STEPS = 6
+"""Times the learned margins are moved halfway back when the LP finds no profile under them."""
 
 
 def feedback_along_s(
@@ -166,13 +170,23 @@ def topp_plan(
     # T = ∫ ds / √x at the bound, finite at the ends)
     x = np.interp(lp_s, bound.s_grid, bound.sd**2)
     w = np.maximum(x, 0.05 * x.max()) ** -1.5
-    lp = PathLP(loops[0], grid, intervals, weights=w)
+    lp = PathLP(loops[0], grid, intervals, weights=w, distribution=loops[0].distribution)
     U = L = np.zeros((len(lp_s), 6))
     history: list[dict[str, Any]] = []
     plans: list[tuple[PhaseProfile, Trajectory, bool]] = []
+    U_ok, L_ok = U, L  # the last margins under which the LP found a profile
     for it in range(int(iterations) + 1):
         sig = 0.0 if it == 0 else float(safety)
-        prof = lp.solve(tmax - U - sig * tmax, -tmax - L + sig * tmax)
+        for attempt in range(BACKOFF_STEPS + 1):
+            try:
+                prof = lp.solve(tmax - U - sig * tmax, -tmax - L + sig * tmax)
+                break
+            except InfeasibleError:
+                if it == 0 or attempt == BACKOFF_STEPS:
+                    raise
+                # learned margins too wide for any profile: halfway back to the last that planned
+                U, L = 0.5 * (U + U_ok), 0.5 * (L + L_ok)
+        U_ok, L_ok = U, L
         tr = prof.reference(start, goal)
         runs = feedback_runs(tr, loops)
         feasible = all(r.feasible for r in runs)
