@@ -10,7 +10,7 @@ A margin below zero is a violation. The *binding* constraint is the one with the
 margin: which kind, arm, joint, when, with what value against what limit.
 
 It lives in ``sim`` so that a :class:`~dualarm.sim.Rollout` carries its own verdict; the planner
-uses the same evaluation (``dualarm.plan.constraints`` re-exports it). Units: rad, rad/s, N m.
+uses the same evaluation (public in ``dualarm.sim``). Units: rad, rad/s, N m.
 """
 
 from __future__ import annotations

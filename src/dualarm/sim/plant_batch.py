@@ -9,11 +9,21 @@ Units: m, rad, s, kg, N m.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dualarm.scenario import PlantParams, as_array
+from dualarm.errors import SimulationError
+from dualarm.model.arm import SINGULAR_TOL
+from dualarm.model.system import DualArmSystem
+from dualarm.scenario import PlantParams, Scenario, as_array
+from dualarm.sim.kernels.layout import pack_dynamics
+from dualarm.sim.kernels.stiffness import integration_substeps
+
+if TYPE_CHECKING:
+    from dualarm.sim.simulate import ClosedLoop
 
 NOISE_BLOCK = 1024
 
@@ -74,3 +84,34 @@ class PlantBatch:
 
     def __len__(self) -> int:
         return len(self.dynamics)
+
+
+def pack_plants(loop: ClosedLoop, plants: Sequence[Scenario]) -> PlantBatch:
+    """The simulated robots of ``plants`` packed for :meth:`ClosedLoop.run` (``plants=``): scenarios
+    that differ from ``loop``'s only in the [plant] keys of PLANT_KEYS; each with the RK4
+    sub-steps its own loop would take."""
+    rows = []
+    for sc in plants:
+        same = {k: getattr(loop.scenario.plant, k) for k in PLANT_KEYS}
+        if sc.replace(name=loop.scenario.name, plant=replace(sc.plant, **same)) != loop.scenario:
+            raise SimulationError(
+                f"plant {sc.name!r} differs from {loop.scenario.name!r} beyond the plant "
+                f"keys {', '.join(PLANT_KEYS)}"
+            )
+        dyn = pack_dynamics(DualArmSystem.plant(sc))
+        fric = friction(sc.plant)
+        args = (loop.geo, loop.dyn_c, dyn, fric, loop.gains, SINGULAR_TOL)
+        _, n = integration_substeps(
+            args, sc.task.start, sc.task.goal, loop.dt, loop.every == 0, sc.name
+        )
+        z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
+        rows.append((dyn, fric, z0, n))
+    if not rows:
+        raise SimulationError("no plant to simulate")
+    return PlantBatch(
+        dynamics=np.stack([r[0] for r in rows]),
+        friction=np.stack([r[1] for r in rows]),
+        z_start=np.stack([r[2] for r in rows]),
+        zd_start=np.tile(loop.zd_start, (len(rows), 1)),
+        substeps=np.array([r[3] for r in rows], dtype=float),
+    )

@@ -24,7 +24,7 @@ Control modes, as in the kernel:
   is held (zero-order hold) while ``solve_ivp`` integrates to the next controller sample.
 
 Noise: the controller sees q + n_q and q̇ + n_q̇ with n the rows of
-:func:`~dualarm.sim.plant.noise_sequence` (row k // every in digital mode, row k per integration
+:func:`~dualarm.sim.plant_batch.noise_sequence` (row k // every in digital mode, row k per integration
 step in continuous mode), estimates the object state with :func:`estimate_object_state` and runs
 eq. 5-12 there, its kinematics by inverse kinematics at the estimate. The estimated θ is
 multi-turn like the joint angles it is summed from, in both implementations.

@@ -8,13 +8,11 @@ at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
 
 import numba
 import numpy as np
 
-from dualarm.control.distribution import GRASP_BACKOFF, plan_internal_wrench
-from dualarm.errors import DualArmError, SimulationError
+from dualarm.errors import SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
@@ -32,7 +30,13 @@ from dualarm.sim.kernels.layout import (
     pack_references,
 )
 from dualarm.sim.kernels.stiffness import integration_substeps
-from dualarm.sim.plant_batch import PLANT_KEYS, PlantBatch, control_steps, friction, noise_sequence
+from dualarm.sim.open_loop import (
+    internal_tables,
+    internal_wrench_table,
+    min_norm_inverse_dynamics,
+    planned_inverse_dynamics,
+)
+from dualarm.sim.plant_batch import PlantBatch, control_steps, friction, noise_sequence, pack_plants
 from dualarm.sim.preflight import check_plant_start, check_record_size
 from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
@@ -114,7 +118,7 @@ class ClosedLoop:
 
         ``plants``: one simulated robot per rollout instead of the scenario's own (robust
         planning), as scenarios differing from this one in the [plant] keys of
-        :data:`~dualarm.sim.plant.PLANT_KEYS` only, or packed by :meth:`plant_batch`; a single
+        :data:`~dualarm.sim.plant_batch.PLANT_KEYS` only, or packed by :meth:`plant_batch`; a single
         trajectory is then run on every plant. Each plant's rollout equals the one of its own
         ``ClosedLoop`` bit for bit.
 
@@ -140,7 +144,7 @@ class ClosedLoop:
             raise SimulationError(f"end time must be finite and after the start, got {ends}")
         refs = pack_references([tr.breaks for tr in trajs], [tr.coefs for tr in trajs])
         n_max = max(self.n_samples(a, e) for a, e in zip(t0, ends, strict=True))
-        fint = self._internal_tables(trajs, ends)
+        fint = internal_tables(self, trajs, ends)
         opts = pack_options(
             nb,
             dt=self.dt,
@@ -254,130 +258,32 @@ class ClosedLoop:
         return 3 if self.grasp is None else 4
 
     def internal_wrench(self, trajectory: Trajectory, t_end: float | None = None) -> np.ndarray:
-        """(M, 6) the planned internal wrench (object frame) the controller adds along
-        ``trajectory`` with ``load_distribution = "optimal"``, at t0 + k dt up to ``t_end``
-        (default the trajectory's end): the minimax distribution of the reference's inverse
-        dynamics on the controller's model (:mod:`dualarm.control.distribution`). Zero rows where
-        the reference leaves the workspace (the run reports that itself)."""
-        tr = trajectory
-        end = tr.breaks[-1] if t_end is None else float(t_end)
-        n = int(np.ceil((end - tr.t0) / self.dt - 1e-9)) + 1
-        t = tr.t0 + self.dt * np.arange(max(n, 2))
-        z, zd, zdd = tr.evaluate(t)
-        try:
-            q, _, tau0 = self.inverse_dynamics(z, zd, zdd)
-        except DualArmError:
-            return np.zeros((len(t), 6))
-        return plan_internal_wrench(self.model, z, zd, zdd, q, tau0, self.grasp)
-
-    def _internal_tables(self, trajs: Sequence[Trajectory], ends: np.ndarray) -> np.ndarray | None:
-        """(B, M, 6) the internal wrench tables of a batch (padded with their last row), or None
-        for the paper's distribution. A trajectory repeated in the batch is planned once."""
-        if self.distribution == "min_norm":
-            return None
-        tables: dict[tuple[int, float], np.ndarray] = {}
-        rows = []
-        for tr, e in zip(trajs, ends, strict=True):
-            key = (id(tr), float(e))
-            if key not in tables:
-                tables[key] = self.internal_wrench(tr, float(e))
-            rows.append(tables[key])
-        m = max(len(r) for r in rows)
-        return np.stack([np.concatenate([r, np.repeat(r[-1:], m - len(r), 0)]) for r in rows])
+        """(M, 6) the controller's planned internal wrench (object frame) along ``trajectory``
+        at t0 + k dt (:func:`~dualarm.sim.open_loop.internal_wrench_table`)."""
+        return internal_wrench_table(self, trajectory, t_end)
 
     def plant_batch(self, plants: Sequence[Scenario]) -> PlantBatch:
-        """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``): scenarios
-        that differ from this loop's only in the [plant] keys of PLANT_KEYS; each with the RK4
-        sub-steps its own loop would take."""
-        rows = []
-        for sc in plants:
-            same = {k: getattr(self.scenario.plant, k) for k in PLANT_KEYS}
-            if (
-                sc.replace(name=self.scenario.name, plant=replace(sc.plant, **same))
-                != self.scenario
-            ):
-                raise SimulationError(
-                    f"plant {sc.name!r} differs from {self.scenario.name!r} beyond the plant "
-                    f"keys {', '.join(PLANT_KEYS)}"
-                )
-            dyn = pack_dynamics(DualArmSystem.plant(sc))
-            fric = friction(sc.plant)
-            args = (self.geo, self.dyn_c, dyn, fric, self.gains, SINGULAR_TOL)
-            _, n = integration_substeps(
-                args, sc.task.start, sc.task.goal, self.dt, self.every == 0, sc.name
-            )
-            z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
-            rows.append((dyn, fric, z0, n))
-        if not rows:
-            raise SimulationError("no plant to simulate")
-        return PlantBatch(
-            dynamics=np.stack([r[0] for r in rows]),
-            friction=np.stack([r[1] for r in rows]),
-            z_start=np.stack([r[2] for r in rows]),
-            zd_start=np.tile(self.zd_start, (len(rows), 1)),
-            substeps=np.array([r[3] for r in rows], dtype=float),
-        )
+        """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``)
+        (:func:`~dualarm.sim.plant_batch.pack_plants`)."""
+        return pack_plants(self, plants)
 
     def inverse_dynamics(
         self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, q̇, τ) (N, 6) of the controller model's minimum-norm inverse dynamics (eq. 4, 8)
-        along (z, ż, z̈) (N, 3): the open loop, compiled. Joint angles are unwrapped by
-        continuity from the start configuration.
-
-        Raises UnreachableError where the path leaves an arm's workspace or is singular.
-        """
-        return _inverse_dynamics(self, z, zd, zdd)
+        """(q, q̇, τ) (N, 6): the controller model's minimum-norm inverse dynamics along
+        (z, ż, z̈) (N, 3), compiled (:func:`~dualarm.sim.open_loop.min_norm_inverse_dynamics`)."""
+        return min_norm_inverse_dynamics(self, z, zd, zdd)
 
     def planned_inverse_dynamics(
         self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, *, ideal: bool = False
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, q̇, τ) (N, 6) along (z, ż, z̈) (N, 3) with the loop's load distribution: the
-        minimum-norm inverse dynamics plus, with ``optimal``, J_Bᵀ F_int of the controller's
-        planned internal wrench at these samples (its open loop, DESIGN §13). ``ideal``: on the
-        grasp limits themselves, without the controller's back-off (bounds)."""
-        q, qd, tau = self.inverse_dynamics(z, zd, zdd)
-        if self.distribution == "min_norm":
-            return q, qd, tau
-        backoff = 0.0 if ideal else GRASP_BACKOFF
-        fint = plan_internal_wrench(self.model, z, zd, zdd, q, tau, self.grasp, backoff)
-        JBt = np.swapaxes(self.model.jacobian_B(q), -1, -2)
-        return q, qd, tau + (JBt @ to_base_frame(fint, z[:, 2])[:, :, None])[:, :, 0]
+        """(q, q̇, τ) (N, 6) with the loop's load distribution
+        (:func:`~dualarm.sim.open_loop.planned_inverse_dynamics`)."""
+        return planned_inverse_dynamics(self, z, zd, zdd, ideal=ideal)
 
     def status_text(self, code: int) -> str:
         """The reason a rollout with status ``code`` stopped ("" when it completed)."""
         return "" if code == kernels.OK else kernels.STATUS_TEXT[int(code)]
-
-
-def _inverse_dynamics(
-    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """See :meth:`ClosedLoop.inverse_dynamics`."""
-    n = len(z)
-    q = np.empty((n, 6))
-    qd = np.empty((n, 6))
-    tau = np.empty((n, 6))
-    status = np.zeros(2, dtype=np.int64)
-    z = np.ascontiguousarray(z, dtype=float)
-    kernels.inverse_dynamics_path(
-        loop.geo,
-        loop.dyn_c,
-        z,
-        np.ascontiguousarray(zd, float),
-        np.ascontiguousarray(zdd, float),
-        loop.q_ref,
-        SINGULAR_TOL,
-        q,
-        qd,
-        tau,
-        status,
-    )
-    if status[0] != 0:
-        loop.model.raw_joint_angles(z[status[1]])  # raises the precise UnreachableError
-        raise SimulationError(
-            f"inverse dynamics failed at sample {status[1]}: {kernels.STATUS_TEXT[int(status[0])]}"
-        )
-    return q, qd, tau
 
 
 def warm_up(scenario: Scenario) -> float:

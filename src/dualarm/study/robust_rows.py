@@ -134,7 +134,7 @@ def envelope_figures(
         ),
         margin_histograms_figure(
             margins_by_kind,
-            CONSTRAINTS,
+            CONSTRAINTS[: margins_by_kind.shape[1]],
             out / f"{prefix}margin_histograms.png",
             title=f"{title}: smallest margins of {plants}",
         ),

@@ -39,10 +39,10 @@ def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
 
 
 def margin_quantiles(by_kind: np.ndarray) -> dict[str, dict[str, float]]:
-    """Per constraint kind, the quantiles QUANTILES of (M, 3) margins (keys '0.05' ...)."""
+    """Per constraint kind, the quantiles QUANTILES of (M, R) margins (keys '0.05' ...)."""
     return {
         kind: {f"{q:g}": float(np.quantile(by_kind[:, i], q)) for q in QUANTILES}
-        for i, kind in enumerate(CONSTRAINTS)
+        for i, kind in enumerate(CONSTRAINTS[: by_kind.shape[1]])
     }
 
 

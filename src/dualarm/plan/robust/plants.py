@@ -73,7 +73,7 @@ def plant_variants(
 class PlantMargins:
     """Margins of C candidate references on P plants (``plants``: their indices in the set).
 
-    margin, value, times (C, P, 3, 6) as :class:`~dualarm.sim.Margins` holds them
+    margin, value, times (C, P, R, 6) as :class:`~dualarm.sim.Margins` holds them
     per rollout; status (C, P) the kernel's status codes; limits (4, 6) the controller's.
     With an envelope: tau_lo, tau_hi (C, S, 6) the smallest and largest controller torque [N m]
     over the plants at each of S samples (NaN past a candidate's end).
@@ -193,9 +193,10 @@ class PlantSet:
             raise SimulationError("no trajectory to evaluate")
         idx = np.arange(len(self)) if plants is None else np.asarray(plants, dtype=int)
         C, P = len(trajs), len(idx)
-        margin = np.empty((C, P, 3, 6))
-        value = np.empty((C, P, 3, 6))
-        times = np.empty((C, P, 3, 6))
+        R = self.closed_loops[0].margin_rows  # 4 with grasp limits (CONSTRAINTS order)
+        margin = np.empty((C, P, R, 6))
+        value = np.empty((C, P, R, 6))
+        times = np.empty((C, P, R, 6))
         status = np.empty((C, P), dtype=np.int64)
         reasons: dict[int, str] = {}
         lo = hi = None

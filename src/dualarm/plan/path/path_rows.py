@@ -1,0 +1,257 @@
+"""The limits of the load-distribution LPs as linear rows per grid point, and their block LPs.
+
+**Constraints** (eq. 19 and DESIGN.md §13), all linear in (u = s̈, x = ṡ², λ) at each grid point:
+lower_j <= τ_j <= upper_j; 0 <= x <= min_j (q̇max_j / |V_j|)²; and with :class:`GraspLimits`,
+f_min <= f_i <= f_max, |t_i| <= μ f_i, |m_i| <= m_max for each arm i. ``distribution =
+"min_norm"`` fixes λ = 0 (the paper's controller); ``"optimal"`` leaves λ free at every point.
+
+The rows G v <= h of each point are normalised by their limits (``_Rows.scale``), so the
+slack of a row is relative; :func:`_block_lp` solves many independent per-point LPs at once
+(scipy HiGHS); docs/architecture.md, *Load distribution and grasp limits*.
+
+Units (SI throughout): u = s̈ and x = ṡ² [1/s²], τ [N m], forces [N], moments [N m]; λ mixes
+N and N m as arm 1's wrench does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dualarm.errors import DualArmError
+from dualarm.plan.path.path_samples import PathSamples
+from dualarm.scenario import Scenario
+
+__all__ = [
+    "BIND_TOL",
+    "BLOCK_CHUNK",
+    "DISTRIBUTIONS",
+    "GraspLimits",
+    "grasp_limits_of",
+]
+
+DISTRIBUTIONS = ("min_norm", "optimal")
+BIND_TOL = 1e-6
+"""A limit binds where its normalised slack is at most this (relative to the limit)."""
+_COMPONENTS = ("normal", "friction", "moment")
+
+
+# ------------------------------------------------------------------------------------ inputs
+@dataclass(frozen=True)
+class GraspLimits:
+    """Limits on each arm's contact wrench in its contact frame (DESIGN.md §13).
+
+    normal_force : (f_min, f_max) [N] on the normal force f_i (> 0 pushes into the object);
+        f_max may be ``inf``
+    friction : μ >= 0 with |t_i| <= μ f_i, or None (no friction limit)
+    moment_max : m_max >= 0 [N m] with |m_i| <= m_max, or None
+    """
+
+    normal_force: tuple[float, float]
+    friction: float | None = None
+    moment_max: float | None = None
+
+    def __post_init__(self) -> None:
+        lo, hi = (float(v) for v in self.normal_force)
+        if np.isnan(lo) or np.isnan(hi) or lo > hi or lo == np.inf:
+            raise DualArmError(
+                f"grasp normal_force must be [min, max] with min <= max, got {self.normal_force}"
+            )
+        if self.friction is not None and not (np.isfinite(self.friction) and self.friction >= 0):
+            raise DualArmError(f"grasp friction must be finite and >= 0, got {self.friction}")
+        if self.moment_max is not None and not (
+            self.moment_max >= 0 and not np.isnan(self.moment_max)
+        ):
+            raise DualArmError(f"grasp moment_max must be >= 0, got {self.moment_max}")
+        object.__setattr__(self, "normal_force", (lo, hi))
+
+
+def grasp_limits_of(scenario: Scenario) -> GraspLimits | None:
+    """The scenario's ``[grasp]`` limits as :class:`GraspLimits` (None without them)."""
+    g = scenario.grasp
+    if g is None:
+        return None
+    lo, hi, _, _ = g.bounds()
+    return GraspLimits((lo, hi), g.friction, g.moment_max)
+
+
+def _check_distribution(distribution: str) -> None:
+    if distribution not in DISTRIBUTIONS:
+        raise DualArmError(
+            f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {distribution!r}"
+        )
+
+
+# ------------------------------------------------------------------------- constraint rows
+@dataclass(frozen=True, eq=False)
+class _Rows:
+    """G v <= h at each of n points, normalised by ``scale`` (n, R): G (n, R, k), h (n, R)."""
+
+    G: np.ndarray
+    h: np.ndarray
+    scale: np.ndarray
+    labels: tuple[tuple[str, int, str, str], ...]
+
+    def label(self, r: int) -> str:
+        kind, arm, comp, side = self.labels[r]
+        if kind == "torque":
+            return f"torque of arm {arm} joint {comp} ({side} limit)"
+        return f"grasp {comp} of arm {arm} ({side})"
+
+
+def _unit(rows: _Rows, r: int) -> str:
+    kind, _, comp, _ = rows.labels[r]
+    return "N m" if kind == "torque" or comp == "moment" else "N"
+
+
+def _limit_arrays(
+    n: int, tmax: np.ndarray, upper: np.ndarray | None, lower: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    up = tmax if upper is None else np.asarray(upper, dtype=float)
+    lo = -tmax if lower is None else np.asarray(lower, dtype=float)
+    try:
+        up = np.broadcast_to(up, (n, 6))
+        lo = np.broadcast_to(lo, (n, 6))
+    except ValueError:
+        raise DualArmError(
+            f"torque limits must have shape (6,) or ({n}, 6), got {np.shape(upper)} and "
+            f"{np.shape(lower)}"
+        ) from None
+    if not (np.all(np.isfinite(up)) and np.all(np.isfinite(lo))):
+        raise DualArmError("torque limits must be finite")
+    if np.any(lo > up):
+        k, j = np.argwhere(lo > up)[0]
+        raise DualArmError(
+            f"torque lower limit above the upper one at grid point {k}, joint {j}: "
+            f"{lo[k, j]:g} > {up[k, j]:g} N m"
+        )
+    return up, lo
+
+
+def _build_rows(
+    tau_lin: np.ndarray,
+    tau_const: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    contact_lin: np.ndarray,
+    contact_const: np.ndarray,
+    grasp: GraspLimits | None,
+    force_scale: float,
+) -> _Rows:
+    """Rows G v <= h in the variables v (k,) with τ = tau_lin v + tau_const (n, 6, k), (n, 6)
+    and the contact-frame wrench contact_lin v + contact_const (n, 2, 3, k), (n, 2, 3)."""
+    n = tau_lin.shape[0]
+    Gs = [tau_lin, -tau_lin]
+    hs = [upper - tau_const, tau_const - lower]
+    tscale = np.maximum(np.maximum(np.abs(upper), np.abs(lower)), 1e-9)
+    scales = [tscale, tscale]
+    labels: list[tuple[str, int, str, str]] = []
+    for side in ("upper", "lower"):
+        labels += [("torque", j // 3 + 1, str(j % 3 + 1), side) for j in range(6)]
+    if grasp is not None:
+        fmin, fmax = grasp.normal_force
+        fs = max(force_scale, *(abs(v) for v in (fmin, fmax) if np.isfinite(v)))
+        for i in range(2):
+            f, t, m = (contact_lin[:, i, k] for k in range(3))
+            f0, t0, m0 = (contact_const[:, i, k] for k in range(3))
+            one = np.ones(n)
+            rows = []
+            if np.isfinite(fmin):
+                rows.append((-f, f0 - fmin, fs, "normal", "min"))
+            if np.isfinite(fmax):
+                rows.append((f, fmax - f0, fs, "normal", "max"))
+            if grasp.friction is not None:
+                mu = grasp.friction
+                rows.append((t - mu * f, mu * f0 - t0, fs, "friction", "+t"))
+                rows.append((-t - mu * f, mu * f0 + t0, fs, "friction", "-t"))
+            if grasp.moment_max is not None:
+                ms = max(grasp.moment_max, 1e-3 * fs)
+                rows.append((m, grasp.moment_max - m0, ms, "moment", "+"))
+                rows.append((-m, grasp.moment_max + m0, ms, "moment", "-"))
+            for g, h, sc, comp, side in rows:
+                Gs.append(g[:, None, :])
+                hs.append(h[:, None])
+                scales.append(sc * one[:, None])
+                labels.append(("grasp", i + 1, comp, side))
+    G = np.concatenate(Gs, axis=1)
+    h = np.concatenate(hs, axis=1)
+    scale = np.concatenate(scales, axis=1)
+    return _Rows(G / scale[..., None], h / scale, scale, tuple(labels))
+
+
+def _path_rows(
+    p: PathSamples,
+    distribution: str,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    grasp: GraspLimits | None,
+    force_scale: float,
+) -> _Rows:
+    """Rows in v = (u, x) (min_norm) or (u, x, λ_1, λ_2, λ_3) (optimal)."""
+    tau_lin = [p.a[..., None], p.b[..., None]]
+    con_lin = [p.contact_a[..., None], p.contact_b[..., None]]
+    if distribution == "optimal":
+        tau_lin.append(p.M)
+        con_lin.append(p.contact_lam)
+    return _build_rows(
+        np.concatenate(tau_lin, axis=-1),
+        p.c,
+        upper,
+        lower,
+        np.concatenate(con_lin, axis=-1),
+        p.contact_c,
+        grasp,
+        force_scale,
+    )
+
+
+# ------------------------------------------------------------------------------- LP helpers
+def _linprog(c: np.ndarray, A: Any, b: np.ndarray, bounds: Any) -> Any:
+    from scipy.optimize import linprog
+
+    return linprog(c, A_ub=A, b_ub=b, bounds=bounds, method="highs")
+
+
+BLOCK_CHUNK = 100
+"""Points per sparse LP when many independent per-point LPs are solved together (HiGHS's
+time grows faster than linearly with the blocks: 100 per LP is several times faster than
+5001 in one)."""
+
+
+@dataclass(frozen=True)
+class _BlockInfo:
+    message: str
+    marginals: np.ndarray
+
+
+def _block_lp(
+    A: np.ndarray, b: np.ndarray, c: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> tuple[np.ndarray | None, _BlockInfo]:
+    """Solve n independent LPs min c_i·v_i s.t. A_i v_i <= b_i, lo_i <= v_i <= hi_i, as sparse
+    LPs of ``BLOCK_CHUNK`` blocks each (the blocks share no variable, so the optimum of each
+    is every block's optimum).
+
+    A (n, R, k), b (n, R), c (n, k), lo/hi (n, k) (±inf for none). Returns (v (n, k), info
+    with the row duals (n R,)); v is None when some block is infeasible."""
+    from scipy import sparse
+
+    n, R, k = A.shape
+    out, duals = [], []
+    for start in range(0, n, BLOCK_CHUNK):
+        sl = slice(start, min(start + BLOCK_CHUNK, n))
+        Ab = A[sl]
+        m = Ab.shape[0]
+        rows = np.broadcast_to((np.arange(m)[:, None] * R + np.arange(R))[:, :, None], Ab.shape)
+        cols = np.broadcast_to((np.arange(m)[:, None] * k + np.arange(k))[:, None, :], Ab.shape)
+        keep = Ab != 0
+        S = sparse.csr_matrix((Ab[keep], (rows[keep], cols[keep])), shape=(m * R, m * k))
+        bnd = np.stack([lo[sl].ravel(), hi[sl].ravel()], axis=1)
+        bounds = [(None if np.isinf(x) else x, None if np.isinf(y) else y) for x, y in bnd]
+        res = _linprog(c[sl].ravel(), S, b[sl].ravel(), bounds)
+        if res.status != 0 or res.x is None:
+            return None, _BlockInfo(str(res.message), np.zeros(0))
+        out.append(res.x.reshape(m, k))
+        duals.append(np.asarray(res.ineqlin.marginals))
+    return np.concatenate(out), _BlockInfo("ok", np.concatenate(duals))
