@@ -16,9 +16,11 @@ from dualarm.trajectory import task_trajectory
 
 FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not None
 POLY_KEYS = {
-    "scenario", "trajectory", "method", "loop", "seed", "duration", "feasible", "coefficients",
-    "binding", "margins", "evaluations", "wall_time", "version", "notes",
+    "scenario", "trajectory", "method", "loop", "seed", "duration", "load_distribution",
+    "feasible", "coefficients", "binding", "margins", "evaluations", "wall_time", "version",
+    "notes",
 }  # fmt: skip
+"""The optimize JSON of DESIGN §6, with ``load_distribution`` beside ``duration`` (§13)."""
 
 
 def test_the_kinds_of_the_design():
