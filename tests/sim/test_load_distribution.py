@@ -99,7 +99,6 @@ def test_kernel_and_twin_agree_with_the_distribution():
     plant = dataclasses.replace(sc.plant, joint_angle_noise=0.0, joint_velocity_noise=0.0)
     sc = _optimal(sc.replace(plant=plant))
     tr = task_trajectory(sc, "quintic", 0.4)
-    tr = dataclasses.replace(tr)
     kern, ref = simulate(sc, tr), simulate_reference(sc, tr)
     # the same tolerances as the min_norm twin test (DOP853 at rtol 1e-10 against RK4)
     assert np.abs(kern.z - ref.z).max() < 1e-8

@@ -54,6 +54,13 @@ def internal_torque_map(system: DualArmSystem, q: np.ndarray, theta: np.ndarray)
     return JBt @ np.swapaxes(basis, -1, -2)
 
 
+def internal_joint_torque(system: DualArmSystem, q: np.ndarray, F_base: np.ndarray) -> np.ndarray:
+    """(N, 6) J_B(q)ᵀ F_int [N m]: the joint torques of internal wrenches F_base (N, 6) given in
+    the base frame, at joint angles q (N, 6) [rad] (Lemma 1: they move nothing)."""
+    JBt = np.swapaxes(system.jacobian_B(q), -1, -2)
+    return (JBt @ np.asarray(F_base, float)[:, :, None])[:, :, 0]
+
+
 def minimax_internal(
     tau0: np.ndarray, M: np.ndarray, tau_max: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -11,7 +11,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dualarm.control.distribution import GRASP_BACKOFF, plan_internal_wrench
+from dualarm.control.distribution import (
+    GRASP_BACKOFF,
+    internal_joint_torque,
+    plan_internal_wrench,
+)
 from dualarm.errors import DualArmError, SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.grasp import to_base_frame
@@ -70,8 +74,7 @@ def planned_inverse_dynamics(
         return q, qd, tau
     backoff = 0.0 if ideal else GRASP_BACKOFF
     fint = plan_internal_wrench(loop.model, z, zd, zdd, q, tau, loop.grasp, backoff)
-    JBt = np.swapaxes(loop.model.jacobian_B(q), -1, -2)
-    return q, qd, tau + (JBt @ to_base_frame(fint, z[:, 2])[:, :, None])[:, :, 0]
+    return q, qd, tau + internal_joint_torque(loop.model, q, to_base_frame(fint, z[:, 2]))
 
 
 def internal_wrench_table(

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dualarm.control.distribution import internal_joint_torque
 from dualarm.errors import SimulationError
 from dualarm.model.grasp import to_base_frame
 from dualarm.sim.preflight import MAX_RECORD_BYTES
@@ -97,6 +98,5 @@ def robot_plan(loop: ClosedLoop, trajectory: Trajectory, rate: float | None = No
         grid = t0 + loop.dt * np.arange(len(table))
         obj = np.column_stack([np.interp(t, grid, table[:, j]) for j in range(6)])
         fint = to_base_frame(obj, z[:, 2])
-        JBt = np.swapaxes(loop.model.jacobian_B(q), -1, -2)
-        tau = tau + (JBt @ fint[:, :, None])[:, :, 0]
+        tau = tau + internal_joint_torque(loop.model, q, fint)
     return RobotPlan(t - t0, z, zd, zdd, q, qd, qdd, tau, rate, fint)

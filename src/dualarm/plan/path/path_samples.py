@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import as_array
 
@@ -83,8 +84,7 @@ def _rotation6(theta: np.ndarray) -> np.ndarray:
 def object_to_base(theta: np.ndarray | float, wrench: np.ndarray) -> np.ndarray:
     """(..., 6) contact wrenches [f_x, f_y, m] x 2 turned from the object frame to the base
     frame at object angle θ [rad] (forces rotate by R(θ), moments do not)."""
-    wrench = np.asarray(wrench, dtype=float)
-    return (_rotation6(theta) @ wrench[..., None])[..., 0]
+    return to_base_frame(wrench, theta)
 
 
 # ---------------------------------------------------------------------------- path samples
