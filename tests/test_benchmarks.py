@@ -57,11 +57,13 @@ def quick_report(
     return out, proc
 
 
+@pytest.mark.slow
 def test_quick_run_exits_cleanly(quick_report):
     _, proc = quick_report
     assert proc.returncode == 0, proc.stderr[-4000:]
 
 
+@pytest.mark.slow
 def test_writes_json_with_every_section(quick_report):
     out, _ = quick_report
     data = json.loads((out / "latest.json").read_text(encoding="utf-8"))
@@ -137,6 +139,7 @@ def test_writes_json_with_every_section(quick_report):
     assert rb["kind"] == "quintic" and rb["fastest"]["kind"] == "topp"
 
 
+@pytest.mark.slow
 def test_writes_markdown_tables(quick_report):
     out, _ = quick_report
     md = (out / "latest.md").read_text(encoding="utf-8")

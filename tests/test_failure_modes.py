@@ -256,6 +256,7 @@ def _without_wall_times(obj):
     return obj
 
 
+@pytest.mark.slow
 def test_reproduce_is_deterministic(tmp_path):
     docs = []
     for name in ("a", "b"):

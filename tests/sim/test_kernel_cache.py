@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from numba.core import config
 
 import dualarm
@@ -73,6 +74,7 @@ def test_explicit_numba_cache_dir_is_respected(tmp_path):
     assert config.CACHE_DIR == os.environ.get("NUMBA_CACHE_DIR", "")
 
 
+@pytest.mark.slow
 def test_edited_helper_recompiles_and_unchanged_source_loads_from_cache(tmp_path):
     # a copy of the package whose dynamics helper we edit: inverse_dynamics_path inlines it, so
     # with numba's own key (the entry function's file) the edit would load the old machine code

@@ -93,6 +93,7 @@ def test_internal_wrench_changes_torque_not_motion_on_the_ideal_plant():
     assert np.abs(r1.tau).max() < np.abs(r0.tau).max() - 3.0
 
 
+@pytest.mark.slow
 def test_kernel_and_twin_agree_with_the_distribution():
     # digital control, friction, heavier object, saturation: the twin builds its own table
     sc = dualarm.load_scenario("realistic")

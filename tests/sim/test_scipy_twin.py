@@ -193,6 +193,7 @@ def test_reference_lyapunov_function_does_not_increase(paper_from_error):
 
 
 # ---- kernel vs twin ---------------------------------------------------------------------------
+@pytest.mark.slow
 def test_kernel_matches_reference_on_realistic_without_noise(quiet_realistic):
     kern, ref = quiet_realistic
     assert kern.completed and ref.completed

@@ -174,6 +174,7 @@ def test_reference_sides_at_a_break():
     np.testing.assert_array_equal(out, np.stack(sp.evaluate(0.5)))
 
 
+@pytest.mark.slow
 def test_cubic_ending_between_samples_matches_the_twin(paper):
     # T = 0.5205 s falls between two 1-ms samples: the step across it integrates up to T with
     # the cubic's z̈_d and on from T at rest (before: the whole step with the cubic's z̈_d, ~1e-5 m
