@@ -17,11 +17,13 @@ from typer.testing import CliRunner
 
 import dualarm
 from dualarm.cli import app
+from dualarm.plan.path.path_rows import GraspLimits
 from dualarm.plan.path.toppra_bound import time_optimal_bound
 from dualarm.scenario import GraspParams, dumps_scenario, load_scenario
 from dualarm.trajectory.timelaw import time_scaled
 
 GRASP = GraspParams(normal_force=(0.0, 60.0), friction=0.8, moment_max=5.0)
+GRASP_LIMITS = GraspLimits((0.0, 60.0), 0.8, 5.0)
 
 
 def _optimal(sc, grasp=None):
@@ -101,3 +103,44 @@ def test_cli_optimize_json_names_the_distribution(tmp_path):
     rows = np.loadtxt(e, delimiter=",", skiprows=1)
     tau = rows[:, header.index("tau_1_1") : header.index("tau_1_1") + 6]
     assert np.abs(tau).max() <= 30.0 + 1e-6  # the distributed feed-forward is inside the limit
+
+
+def test_phase_lp_keeps_the_grasp_rows_at_every_grid_point():
+    # the smooth profile with λ holds every contact inside the grasp limits less the
+    # controller's back-off, at every one of its 201 grid points: the contact wrench is
+    # rebuilt independently from the path samples (F = F_a s̈ + F_b ṡ² + F_c + K λ)
+    from dualarm.control.distribution import GRASP_BACKOFF
+    from dualarm.plan.kinds.topp.phase_lp import PathLP
+    from dualarm.plan.path.path_samples import sample_path
+
+    sc = _optimal(load_scenario("paper"), GRASP)
+    loop = dualarm.sim.ClosedLoop(sc)
+    lp = PathLP(loop, grid=201, intervals=20, distribution="optimal", grasp=GRASP_LIMITS)
+    tmax = loop.model.limits[3]
+    prof = lp.solve(tmax, -tmax)
+    p = sample_path(loop.model, prof.s)
+    w = (
+        p.contact_a * prof.sdd[:, None, None]
+        + p.contact_b * (prof.sd**2)[:, None, None]
+        + p.contact_c
+        + (p.contact_lam @ prof.internal[:, None, :, None])[..., 0]
+    )
+    d = GRASP_BACKOFF * loop.model.body.mass * loop.model.body.gravity
+    f, t, m = w[..., 0], w[..., 1], w[..., 2]
+    tol = 1e-6  # HiGHS's feasibility tolerance on rows of order 10 N
+    assert np.all(f >= d - tol) and np.all(f <= 60.0 - d + tol)
+    assert np.all(np.abs(t) <= 0.8 * f - d + tol)
+    assert np.all(np.abs(m) <= 5.0 * (1 - GRASP_BACKOFF) + tol)
+    # the grasp rows cost time: the same LP without them is faster
+    free = PathLP(loop, grid=201, intervals=20, distribution="optimal").solve(tmax, -tmax)
+    assert free.duration < prof.duration
+
+
+@pytest.mark.slow
+def test_topp_with_grasp_limits_lands_near_the_grasp_bound():
+    # measured 1.2882 s against the grasp bound 1.2504 s (1.030x; 1.18x without the grasp
+    # rows in the phase LP); verified on the closed loop, the grasp rows' margins included
+    sc = _optimal(load_scenario("paper"), GRASP)
+    res = dualarm.optimize(sc, "topp")
+    assert res.feasible and res.margins["grasp"] >= 0
+    assert res.details["ratio_to_bound"] <= 1.05

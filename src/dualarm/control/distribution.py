@@ -125,62 +125,63 @@ def min_norm_wrenches(system: DualArmSystem, z: np.ndarray, zd: np.ndarray, zdd:
     return (pseudo_inverse(system.grasp_matrix(z)) @ Fz[..., None])[..., 0]
 
 
-def grasp_constrained_internal(
-    tau0: np.ndarray,
-    M: np.ndarray,
-    tau_max: np.ndarray,
+GRASP_CHUNK = 200
+"""Samples per sparse LP of :func:`grasp_constrained_internal` (the samples share no variable;
+HiGHS's time grows faster than linearly with their number)."""
+
+
+def _grasp_rows(grasp: GraspParams, d: float, backoff: float) -> list[tuple[np.ndarray, float]]:
+    """The grasp limits as rows (coefficients on the contact-frame wrench (6,), bound):
+    coef·w <= bound, tightened by ``d`` [N] (forces) and ``backoff`` x moment_max."""
+    fmin, fmax, mu, mmax = grasp.bounds()
+    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - backoff)
+    rows = []
+    for i in range(2):
+        f, t, m = 3 * i, 3 * i + 1, 3 * i + 2
+        for coef, lim, ok in (
+            ({f: -1.0}, -fmin, np.isfinite(fmin)),
+            ({f: 1.0}, fmax, np.isfinite(fmax)),
+            ({t: 1.0, f: -mu}, -d, np.isfinite(mu)),
+            ({t: -1.0, f: -mu}, -d, np.isfinite(mu)),
+            ({m: 1.0}, mmax, np.isfinite(mmax)),
+            ({m: -1.0}, mmax, np.isfinite(mmax)),
+        ):
+            if ok:
+                vec = np.zeros(6)
+                for k, v in coef.items():
+                    vec[k] = v
+                rows.append((vec, float(lim)))
+    return rows
+
+
+def _grasp_lp(
+    b: np.ndarray,
+    A: np.ndarray,
     contact0: np.ndarray,
     GN: np.ndarray,
-    grasp: GraspParams,
-    force_scale: float = 1.0,
-    backoff: float = GRASP_BACKOFF,
+    rows: list[tuple[np.ndarray, float]],
 ) -> np.ndarray:
-    """λ (N, 3) minimising Σ_k ρ_k + w σ_k subject to |τ0 + M λ|_j <= ρ_k τmax_j and the grasp
-    limits on the contact wrenches contact0 + GN λ (N, 6) relaxed by σ_k >= 0 [N, N m]: one
-    sparse LP over all N samples (HiGHS). ``contact0`` (N, 6): the minimum-norm contact-frame
-    wrenches; ``GN`` (6, 3): contact-frame wrench of a unit λ; the limits are tightened by
-    ``backoff`` (``force_scale`` [N]: the object's weight)."""
-    b = np.asarray(tau0, float) / tau_max
-    A = np.asarray(M, float) / tau_max[:, None]
+    """λ (n, 3) of the relaxed LP (see :func:`grasp_constrained_internal`) on normalised
+    torques b + A λ, one sparse HiGHS LP."""
     n = len(b)
-    fmin, fmax, mu, mmax = grasp.bounds()
-    d = backoff * force_scale
-    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - backoff)
     nv = 5  # λ (3), ρ, σ per sample
     blocks_A, rhs = [], []
-    # torque: ±(b + A λ) - ρ <= 0
-    for sgn in (1.0, -1.0):
+    for sgn in (1.0, -1.0):  # torque: ±(b + A λ) - ρ <= 0
         blk = np.zeros((n, 6, nv))
         blk[:, :, :3] = sgn * A
         blk[:, :, 3] = -1.0
         blocks_A.append(blk)
         rhs.append(-sgn * b)
-    rows = []  # (coefficients on the contact-frame wrench (6,), bound) pairs: coef·w <= bound + σ
-    for i in range(2):
-        f, t, m = 3 * i, 3 * i + 1, 3 * i + 2
-        if np.isfinite(fmin):
-            rows.append(({f: -1.0}, -fmin))
-        if np.isfinite(fmax):
-            rows.append(({f: 1.0}, fmax))
-        if np.isfinite(mu):
-            rows.append(({t: 1.0, f: -mu}, -d))
-            rows.append(({t: -1.0, f: -mu}, -d))
-        if np.isfinite(mmax):
-            rows.append(({m: 1.0}, mmax))
-            rows.append(({m: -1.0}, mmax))
     if rows:
         blk = np.zeros((n, len(rows), nv))
         bound = np.zeros((n, len(rows)))
-        for r, (coef, lim) in enumerate(rows):
-            vec = np.zeros(6)
-            for k, v in coef.items():
-                vec[k] = v
+        for r, (vec, lim) in enumerate(rows):
             blk[:, r, :3] = vec @ GN
             blk[:, r, 4] = -1.0
             bound[:, r] = lim - contact0 @ vec
         blocks_A.append(blk)
         rhs.append(bound)
-    dense = np.concatenate(blocks_A, axis=1)  # (N, R, nv)
+    dense = np.concatenate(blocks_A, axis=1)  # (n, R, nv)
     R = dense.shape[1]
     row_idx = np.repeat(np.arange(n * R), nv)
     col_idx = (np.arange(n)[:, None, None] * nv + np.arange(nv)[None, None, :]).repeat(R, 1)
@@ -194,6 +195,44 @@ def grasp_constrained_internal(
     if res.status != 0:
         raise DualArmError(f"the load distribution LP failed: {res.message}")
     return res.x.reshape(n, nv)[:, :3]
+
+
+def grasp_constrained_internal(
+    tau0: np.ndarray,
+    M: np.ndarray,
+    tau_max: np.ndarray,
+    contact0: np.ndarray,
+    GN: np.ndarray,
+    grasp: GraspParams,
+    force_scale: float = 1.0,
+    backoff: float = GRASP_BACKOFF,
+) -> np.ndarray:
+    """λ (N, 3) minimising Σ_k ρ_k + w σ_k subject to |τ0 + M λ|_j <= ρ_k τmax_j and the grasp
+    limits on the contact wrenches contact0 + GN λ (N, 6) relaxed by σ_k >= 0 [N, N m].
+    ``contact0`` (N, 6): the minimum-norm contact-frame wrenches; ``GN`` (6, 3): contact-frame
+    wrench of a unit λ; the limits are tightened by ``backoff`` (``force_scale`` [N]: the
+    object's weight).
+
+    The samples are independent. Where the unconstrained minimax λ
+    (:func:`minimax_internal`) already meets the grasp rows it is optimal (smallest ρ, σ = 0)
+    and is kept; the other samples are solved as sparse LPs of ``GRASP_CHUNK`` samples
+    (HiGHS)."""
+    b = np.asarray(tau0, float) / tau_max
+    A = np.asarray(M, float) / tau_max[:, None]
+    contact0 = np.asarray(contact0, float)
+    rows = _grasp_rows(grasp, backoff * force_scale, backoff)
+    lam, _ = minimax_internal(tau0, M, tau_max)
+    if not rows:
+        return lam
+    C = np.stack([vec for vec, _ in rows])  # (R, 6)
+    lim = np.array([v for _, v in rows])
+    w = contact0 + lam @ GN.T
+    viol = np.max(w @ C.T - lim, axis=1)
+    bad = np.flatnonzero(viol > 1e-9 * max(1.0, force_scale))
+    for start in range(0, len(bad), GRASP_CHUNK):
+        k = bad[start : start + GRASP_CHUNK]
+        lam[k] = _grasp_lp(b[k], A[k], contact0[k], GN, rows)
+    return lam
 
 
 def plan_internal_wrench(

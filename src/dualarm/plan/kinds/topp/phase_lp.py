@@ -29,16 +29,24 @@ frame), and the torque rows become lower <= a x'/2 + b x + c + M(s_m) λ_m <= up
 M = J_Bᵀ N(θ): spline coefficients and λ are solved together (λ_m is free where no row of
 point m is active; every grid point's torques are checked with it). ``"min_norm"`` (the
 default) is the LP above, unchanged.
+
+With ``grasp`` limits (DESIGN.md §13) each grid point also carries the rows of
+:mod:`dualarm.plan.path.path_rows` on the contact wrenches, linear in (s̈, ṡ², λ) as the torques
+are, kept ``GRASP_BACKOFF`` inside the limits as the controller's distribution keeps them
+(:func:`~dualarm.control.distribution.plan_internal_wrench`), so that the profile leaves the
+controller a feasible λ at every sample.
 Units: s, N m, rad/s.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.path.path_rows import GraspLimits
 from dualarm.plan.path.straight_path import path_coefficients
 from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
@@ -133,6 +141,51 @@ class PhaseProfile:
         }
 
 
+def _grasp_rows(
+    closed_loop: ClosedLoop,
+    s: np.ndarray,
+    distribution: str,
+    grasp: GraspLimits,
+    dB: Any,
+    B: Any,
+) -> tuple[Any, np.ndarray]:
+    """The grasp rows G v <= h of every grid point in the LP's variables (spline coefficients,
+    then λ per point when ``distribution="optimal"``), grasp-major like the torque rows, with
+    h tightened by the controller's ``GRASP_BACKOFF`` (of the object's weight for forces, of
+    moment_max for the moment)."""
+    from scipy import sparse
+
+    from dualarm.control.distribution import GRASP_BACKOFF
+    from dualarm.plan.path.path_rows import _path_rows
+    from dualarm.plan.path.path_samples import sample_path
+
+    system = closed_loop.model
+    p = sample_path(system, s)
+    weight = max(system.body.mass * system.body.gravity, 1.0)
+    tmax = np.broadcast_to(system.limits[3], (len(s), 6))
+    rows = _path_rows(p, distribution, tmax, -tmax, grasp, weight)
+    keep = [r for r, lab in enumerate(rows.labels) if lab[0] == "grasp"]
+    m = len(s)
+    blocks, rhs = [], []
+    for r in keep:
+        comp = rows.labels[r][2]
+        d = GRASP_BACKOFF * ((grasp.moment_max or 0.0) if comp == "moment" else weight)
+        g = rows.G[:, r, :] * rows.scale[:, r, None]  # back to N / N m
+        h = rows.h[:, r] * rows.scale[:, r] - d
+        blk = sparse.diags(0.5 * g[:, 0]) @ dB + sparse.diags(g[:, 1]) @ B[:, : dB.shape[1]]
+        if distribution == "optimal":
+            cols = 3 * np.arange(m)[:, None] + np.arange(3)
+            lam = sparse.csr_matrix(
+                (g[:, 2:].ravel(), (np.repeat(np.arange(m), 3), cols.ravel())), shape=(m, 3 * m)
+            )
+            blk = sparse.hstack([blk, lam])
+        blocks.append(blk)
+        rhs.append(h)
+    if not blocks:
+        return sparse.csr_matrix((0, B.shape[1])), np.zeros(0)
+    return sparse.vstack(blocks).tocsr(), np.concatenate(rhs)
+
+
 class PathLP:
     """The LP of one scenario's path: coefficients and constraint rows built once, solved for
     any torque bounds along s.
@@ -142,6 +195,7 @@ class PathLP:
     closed_loop : its model (the controller's) gives the inverse dynamics
     weights : (grid,) positive weights of x in the objective; default 1
     distribution : "min_norm" (the paper's E⁺) or "optimal" (λ free at every grid point)
+    grasp : optional limits on the contact wrenches (rows per grid point, see above)
     """
 
     def __init__(
@@ -151,6 +205,7 @@ class PathLP:
         intervals: int = INTERVALS,
         weights: np.ndarray | None = None,
         distribution: str = "min_norm",
+        grasp: GraspLimits | None = None,
     ) -> None:
         from scipy import sparse
         from scipy.interpolate import BSpline
@@ -191,7 +246,12 @@ class PathLP:
             )
             torque = sparse.hstack([torque, lam]).tocsr()
             B = sparse.hstack([B, sparse.csr_matrix((m, 3 * m))]).tocsr()
-        self._A = sparse.vstack([torque, -torque, B]).tocsr()  # upper, lower, velocity rows
+        blocks = [torque, -torque, B]  # upper, lower, velocity rows
+        self._grasp_rhs = np.zeros(0)
+        if grasp is not None:
+            G, self._grasp_rhs = _grasp_rows(closed_loop, self.s, distribution, grasp, dB, B)
+            blocks.append(G)
+        self._A = sparse.vstack(blocks).tocsr()
         grid_of_row = np.arange(self._A.shape[0]) % len(self.s)
         self._active = np.flatnonzero(grid_of_row % SUBSAMPLE == 0)
         with np.errstate(divide="ignore"):
@@ -217,7 +277,9 @@ class PathLP:
         M = len(self.s)
         up = np.broadcast_to(np.asarray(upper, dtype=float), (M, 6))
         lo = np.broadcast_to(np.asarray(lower, dtype=float), (M, 6))
-        rhs = np.concatenate([(up - self.c).T.ravel(), (self.c - lo).T.ravel(), self._xmax])
+        rhs = np.concatenate(
+            [(up - self.c).T.ravel(), (self.c - lo).T.ravel(), self._xmax, self._grasp_rhs]
+        )
         active = self._active
         for _ in range(MAX_ROUNDS):
             res = linprog(
@@ -229,8 +291,9 @@ class PathLP:
             )
             if res.status != 0 or res.x is None:
                 raise InfeasibleError(
-                    f"no smooth rest-to-rest time law of the path meets the torque and "
-                    f"velocity limits (LP: {res.message})"
+                    f"no smooth rest-to-rest time law of the path meets the torque"
+                    f"{', grasp' if len(self._grasp_rhs) else ''} and velocity limits "
+                    f"(LP: {res.message})"
                 )
             viol = self._A @ res.x - rhs
             bad = np.setdiff1d(np.flatnonzero(viol > 1e-9 * (1.0 + np.abs(rhs))), active)

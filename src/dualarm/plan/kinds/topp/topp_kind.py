@@ -47,6 +47,7 @@ from dualarm.plan.kinds.verify import (
     tighten,
 )
 from dualarm.plan.path.path_checks import is_rest_to_rest
+from dualarm.plan.path.path_rows import grasp_limits_of
 from dualarm.plan.path.toppra_bound import bound_on_loop
 from dualarm.plan.result import PlanResult, check_options, verified_result
 from dualarm.scenario import Scenario, as_array
@@ -170,7 +171,14 @@ def topp_plan(
     # T = ∫ ds / √x at the bound, finite at the ends)
     x = np.interp(lp_s, bound.s_grid, bound.sd**2)
     w = np.maximum(x, 0.05 * x.max()) ** -1.5
-    lp = PathLP(loops[0], grid, intervals, weights=w, distribution=loops[0].distribution)
+    lp = PathLP(
+        loops[0],
+        grid,
+        intervals,
+        weights=w,
+        distribution=loops[0].distribution,
+        grasp=grasp_limits_of(scenario),
+    )
     U = L = np.zeros((len(lp_s), 6))
     history: list[dict[str, Any]] = []
     plans: list[tuple[PhaseProfile, Trajectory, bool]] = []
