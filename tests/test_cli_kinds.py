@@ -86,7 +86,7 @@ def test_free_without_its_planner_exits_2(tmp_path):
 
 def test_reproduce_fastest_kinds_table(tmp_path):
     out = tmp_path / "out"
-    r = run("reproduce", "-s", "paper", "--kinds", "topp", "--out", out)
+    r = run("reproduce", "-s", "paper", "--kinds", "topp", "--no-distribution", "--out", out)
     assert r.exit_code == 0, r.output
     doc = json.loads((out / "summary.json").read_text())
     assert doc["cases"] == [] and doc["kinds"] == ["topp"]

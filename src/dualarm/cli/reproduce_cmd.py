@@ -36,6 +36,17 @@ RobustRowsOpt = Annotated[
         "each --scenario that has an uncertainty section.",
     ),
 ]
+DistributionRowsOpt = Annotated[
+    bool,
+    typer.Option(
+        "--distribution/--no-distribution",
+        help="Add the load-distribution rows: the straight-path bound, the quintic "
+        "(closed-loop bisection) and topp of each scenario under the paper's E⁺ split "
+        "(min_norm) and under the optimal internal wrench, with the torques of both and the "
+        "contact wrenches of the optimal one (about 20 s a scenario; those of quintic and "
+        "topp that are in --kinds).",
+    ),
+]
 
 
 @app.command(epilog=EXIT_CODES)
@@ -59,6 +70,7 @@ def reproduce(
     ] = None,
     kinds: KindsOpt = "all",
     robust: RobustRowsOpt = True,
+    distribution: DistributionRowsOpt = True,
     debug: DebugOpt = False,
 ) -> None:
     """The paper's study end to end: cubic and quintic, GA (closed loop, the paper's settings),
@@ -70,14 +82,21 @@ def reproduce(
     scenarios that model the paper's robot and task. The robust rows (--no-robust leaves them
     out): the shortest T_f feasible on every plant sampled from the uncertainty set of
     'uncertain', its certified epsilon and its validation on fresh plants, with the torque
-    envelope and margin histograms."""
+    envelope and margin histograms. The load-distribution rows (--no-distribution leaves them
+    out): quintic and topp with the internal wrench free against the paper's split."""
     import time
 
     from dualarm.cli.progress import spinner
     from dualarm.report.outdir import claim_output_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import warm_up
-    from dualarm.study import fast_table, robust_table, study_table, write_study
+    from dualarm.study import (
+        distribution_table,
+        fast_table,
+        robust_table,
+        study_table,
+        write_study,
+    )
     from dualarm.version import __version__
 
     chosen = _kinds(kinds)
@@ -91,11 +110,13 @@ def reproduce(
         t0 = time.perf_counter()
         with spinner("compiling the simulator (once per installation) ..."):
             compile_s = warm_up(loaded[0])
-        cases, fast = [], []
+        cases, fast, dist = [], [], []
         for sc in loaded:
             c, f = _scenario(sc, chosen, seed)
             cases += c
             fast += f
+            if distribution:
+                dist += _distribution_case(sc, chosen, c, f)
         robust_cases = _robust_cases(uncertain, chosen)
         meta = {
             "compile_wall_time": compile_s,
@@ -105,7 +126,7 @@ def reproduce(
             "kinds": list(chosen),
             "wall_time": time.perf_counter() - t0,
         }
-        files = write_study(cases, target.path, meta, fast, robust_cases)
+        files = write_study(cases, target.path, meta, fast, robust_cases, dist)
         target.finish(files, {"command": "reproduce", "seed": seed, "scenarios": names})
     if cases:
         print_table(study_table(cases))
@@ -113,6 +134,8 @@ def reproduce(
         print_table(fast_table(fast))
     if robust_cases:
         print_table(robust_table(robust_cases))
+    if dist:
+        print_table(distribution_table(dist))
     say(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
         f"figures) in {meta['wall_time']:.1f} s"
@@ -132,6 +155,25 @@ def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:
             with spinner(f"{sc.name} {kind}: robust plan on {n} plants ..."):
                 cases.append(run_robust_case(sc, kind))
     return cases
+
+
+def _distribution_case(sc: Any, chosen: tuple[str, ...], cases: list, fast: list) -> list:
+    """The scenario's load-distribution row (0 or 1), reusing the study's min_norm answers."""
+    from dualarm.cli.progress import spinner
+    from dualarm.study import DISTRIBUTION_KINDS, run_distribution_case
+
+    kinds = tuple(k for k in DISTRIBUTION_KINDS if k in chosen)
+    if not kinds:
+        return []
+    given: dict[str, Any] = {}
+    bound = None
+    if sc.controller.load_distribution == "min_norm":
+        given = {c.kind: c.bisect for c in cases if c.kind in kinds}
+        for f in fast:
+            given.update({k: r for k, r in f.results.items() if k in kinds})
+            bound = float(f.bound["duration"])
+    with spinner(f"{sc.name}: quintic and topp under both load distributions ..."):
+        return [run_distribution_case(sc, kinds, min_norm=given, min_norm_bound=bound)]
 
 
 def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:

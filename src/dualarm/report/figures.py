@@ -274,12 +274,37 @@ def _contact_forces(rollout: Rollout, lim: Limits, binding: BindingMap, title: s
             )
         ax.axhline(0.0, color="0.5", linewidth=0.8)
         ax.set_ylabel(ylabel)
+    if rollout.grasp is not None:
+        _grasp_limit_lines(axes, rollout)
+    for ax in axes:
         ax.legend(**LEGEND)
     axes[0].set_title(
-        "f > 0 pushes into the object; λ along the normal turned by +90°", fontsize="small"
+        "f > 0 pushes into the object; λ along the normal turned by +90°"
+        + ("; grasp limits dashed" if rollout.grasp is not None else ""),
+        fontsize="small",
     )
     fig.suptitle(f"Contact wrenches, {title}")
     return fig
+
+
+def _grasp_limit_lines(axes: Any, rollout: Rollout) -> None:
+    """The scenario's grasp limits (DESIGN §13) on the contact-wrench panels: f_min and f_max
+    on the normal forces, ±μ f_i (each arm's own, it moves with f_i) on the tangential forces,
+    ±m_max on the moments."""
+    fmin, fmax, mu, mmax = rollout.grasp[:4]
+    dash = {"linestyle": "--", "linewidth": 1.0}
+    for v, name in ((fmin, "$f_{min}$"), (fmax, "$f_{max}$")):
+        if np.isfinite(v):
+            axes[0].axhline(v, color="0.3", label=f"{name} = {v:g} N", **dash)
+    if np.isfinite(mu):
+        for i in range(2):
+            f = rollout.contact[:, i, 0]
+            label = f"±μ $f_{i + 1}$ (μ = {mu:g})"
+            axes[1].plot(rollout.t, mu * f, color=ARM_COLORS[i], label=label, **dash)
+            axes[1].plot(rollout.t, -mu * f, color=ARM_COLORS[i], **dash)
+    if np.isfinite(mmax):
+        axes[2].axhline(mmax, color="0.3", label=f"±$m_{{max}}$ = {mmax:g} N m", **dash)
+        axes[2].axhline(-mmax, color="0.3", **dash)
 
 
 _FIGURES: dict[str, Callable[[Rollout, Limits, BindingMap, str], Figure]] = {
@@ -300,6 +325,7 @@ def rollout_figures(
     limits: Mapping[str, Any] | None = None,
     binding: Mapping[str, Any] | Any | None = None,
     dpi: int = 120,
+    names: Iterable[str] | None = None,
 ) -> list[str]:
     """Write the standard figures of a rollout as PNG files into ``out_dir`` (created).
 
@@ -318,6 +344,7 @@ def rollout_figures(
         :class:`dualarm.sim.Binding`): kind
         (joint_angle | joint_velocity | torque), arm (1, 2), joint (1-3), time [s], value,
         optional limit
+    names : a subset of :data:`FIGURE_NAMES` to write (default all)
 
     Returns
     -------
@@ -330,8 +357,12 @@ def rollout_figures(
         _check_binding(binding)
     lim = _limits(rollout, limits)
     title = _run_title(rollout)
+    chosen = set(FIGURE_NAMES if names is None else names)
+    unknown = chosen - set(FIGURE_NAMES)
+    if unknown:
+        raise ValueError(f"unknown figure(s) {sorted(unknown)}; figures: {FIGURE_NAMES}")
     paths: list[str] = []
-    for name in FIGURE_NAMES:
+    for name in (n for n in FIGURE_NAMES if n in chosen):
         fig = _FIGURES[name](rollout, lim, binding, title)
         paths.append(save_figure(fig, out / f"{prefix}{name}.png", dpi))
     return paths

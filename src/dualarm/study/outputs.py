@@ -18,6 +18,11 @@ from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atom
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
 from dualarm.report.phase import phase_plane_figure, torque_limits_figure
 from dualarm.sim import Binding
+from dualarm.study.distribution_rows import (
+    DistributionCase,
+    distribution_figures,
+    distribution_rows,
+)
 from dualarm.study.fastest import FastCase
 from dualarm.study.paper import StudyCase, paper_duration
 from dualarm.study.robust_rows import RobustCase, robust_figures, robust_rows
@@ -109,6 +114,14 @@ def fast_table(cases: list[FastCase]) -> Table:
     )
 
 
+def distribution_table(cases: list[DistributionCase]) -> Table:
+    """The load-distribution rows (``reproduce``'s fourth table)."""
+    return _table(
+        distribution_rows(cases),
+        "Load distribution: the paper's E⁺ split (min_norm) against the optimal internal wrench",
+    )
+
+
 def robust_table(cases: list[RobustCase]) -> Table:
     """The robust rows (``reproduce``'s robust table)."""
     return _table(robust_rows(cases), "Robust minimum time: feasible on all N sampled plants")
@@ -165,13 +178,17 @@ def write_study(
     meta: dict[str, Any],
     fast: list[FastCase] | None = None,
     robust: list[RobustCase] | None = None,
+    distribution: list[DistributionCase] | None = None,
 ) -> list[Path]:
     """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir
     (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``; the
-    robust cases' table, JSON entry ``robust`` and figures when ``robust``)."""
+    robust cases' table, JSON entry ``robust`` and figures when ``robust``; the load
+    distribution's table, JSON entry ``load_distribution`` and figures when
+    ``distribution``)."""
     out = ensure_dir(out_dir)
     fast = fast or []
     robust = robust or []
+    distribution = distribution or []
     written: list[Path] = []
     poly = []
     for c in cases:
@@ -185,6 +202,8 @@ def write_study(
     for r in robust:
         tag = f"{r.scenario.name}_{r.kind}_"
         written += [Path(f) for f in robust_figures(r.scenario, r.result, out, tag)]
+    for d in distribution:
+        written += distribution_figures(d, out)
     md = []
     if cases:
         md.append(markdown_table(cases))
@@ -193,12 +212,19 @@ def write_study(
         md.append("## The fastest kinds, closed-loop verified\n\n" + _markdown(fast_rows(fast)))
     if robust:
         md.append("## Robust minimum time\n\n" + _markdown(robust_rows(robust)))
+    if distribution:
+        md.append(
+            "## Load distribution: min_norm against optimal\n\n"
+            + _markdown(distribution_rows(distribution))
+        )
     written.append(write_text_atomic(out / "summary.md", "\n".join(md)))
     doc: dict[str, Any] = {**meta, "cases": [c.summary() for c in cases]}
     if fast:
         doc["fastest"] = [f.summary() for f in fast]
     if robust:
         doc["robust"] = [r.summary() for r in robust]
+    if distribution:
+        doc["load_distribution"] = [d.summary() for d in distribution]
     written.append(write_json_atomic(out / "summary.json", doc))
     return written
 
