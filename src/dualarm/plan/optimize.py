@@ -18,7 +18,7 @@ from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet, require_uncertainty
 from dualarm.plan.search.search_preflight import check_seed
 from dualarm.scenario import Scenario, as_scenario
-from dualarm.sim import ClosedLoop
+from dualarm.sim import ClosedLoop, Measures, simulate
 from dualarm.trajectory.polynomial import Trajectory, task_trajectory
 from dualarm.trajectory.timelaw import time_scaled
 
@@ -99,7 +99,18 @@ def optimize(
         plants=plants,
         options=options,
     )
-    return dataclasses.replace(result, load_distribution=sc.controller.load_distribution)
+    return dataclasses.replace(
+        result,
+        load_distribution=sc.controller.load_distribution,
+        measures=answer_measures(sc, result, closed_loop),
+    )
+
+
+def answer_measures(sc: Scenario, result: PlanResult, closed_loop: ClosedLoop | None) -> Measures:
+    """Time, energy, losses and jerk of the answer run once on the scenario's closed loop
+    (:mod:`dualarm.sim.measures`), whatever loop planned it."""
+    cl = result.closed_loop or closed_loop or ClosedLoop(sc)
+    return simulate(sc, result.reference, closed_loop=cl).measures
 
 
 def _checked(

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dualarm.errors import DualArmError
-from dualarm.sim import Binding, ClosedLoop, RobotPlan, robot_plan
+from dualarm.sim import Binding, ClosedLoop, Measures, RobotPlan, robot_plan
 from dualarm.trajectory.polynomial import Trajectory
 
 
@@ -80,7 +80,7 @@ class PlanResult:
     ``margins`` the smallest slack of each constraint kind at the answer; ``history`` the GA's
     or CMA-ES's per-generation statistics (empty for the deterministic methods); ``notes`` what
     the search noticed (monotonicity, bounds); ``details`` the kind's own description (topp,
-    spline, free); ``robust`` what a robust plan adds (None for a nominal plan).
+    spline, free); ``measures`` the closed-loop run's time, energy, losses and jerk; ``robust`` what a robust plan adds (None for a nominal plan).
     """
 
     scenario: str
@@ -103,6 +103,9 @@ class PlanResult:
     closed_loop: ClosedLoop | None = field(default=None, repr=False)
     load_distribution: str = "min_norm"
     """The controller's load distribution the answer used (DESIGN §13)."""
+    measures: Measures | None = None
+    """Time, energy, losses and jerk of the answer's closed-loop run (``dualarm.sim.measures``;
+    the JSON's ``measures``), filled in by ``optimize``."""
     """The scenario's closed loop the plan was made with (its model gives :meth:`plan`)."""
 
     def plan(self, rate: float | None = None) -> RobotPlan:
@@ -143,6 +146,8 @@ class PlanResult:
             "version": self.version,
             "notes": list(self.notes),
         }
+        if self.measures is not None:
+            d["measures"] = self.measures.to_dict()
         if self.history:
             d["history"] = [
                 {

@@ -25,7 +25,8 @@ def rollout_summary(
 ) -> dict[str, Any]:
     """The JSON of ``dualarm simulate --json``: verdict, margins (eq. 19), binding constraint,
     polynomial coefficients (None for a piecewise reference: topp, spline, free), largest
-    tracking error [m, m, rad] and torque [N m], grasp forces (None without samples).
+    tracking error [m, m, rad] and torque [N m], grasp forces and the measures (time [s], energy
+    [J], losses [s], jerk [rad² s⁻⁵], its peak [rad s⁻³]; None without samples).
     """
     ro = rollout
     one_piece = len(ro.trajectory.coefs) == 1
@@ -48,5 +49,6 @@ def rollout_summary(
         "max_tracking_error": np.abs(ro.e_p).max(axis=0).tolist() if some else None,
         "max_abs_torque": np.abs(ro.tau).max(axis=0).tolist() if some else None,
         "grasp": ro.grasp_summary() if some else None,
+        "measures": ro.measures.to_dict() if some else None,
         "version": __version__,
     }

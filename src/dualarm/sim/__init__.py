@@ -10,6 +10,7 @@ from dualarm.sim.constraints import (
     margins_of,
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
+from dualarm.sim.measures import OBJECTIVES, Measures, measures_from_arrays, rollout_measures
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins
 from dualarm.sim.simulate import (
@@ -23,6 +24,7 @@ __all__ = [
     "CONSTRAINTS",
     "DIVERGED",
     "FAILURE_PENALTY",
+    "OBJECTIVES",
     "OK",
     "SINGULAR",
     "STATUS_TEXT",
@@ -32,12 +34,15 @@ __all__ = [
     "Binding",
     "ClosedLoop",
     "Margins",
+    "Measures",
     "RobotPlan",
     "Rollout",
     "margins_of",
+    "measures_from_arrays",
     "plan_times",
     "robot_plan",
     "rollout_margins",
+    "rollout_measures",
     "simulate",
     "simulate_batch",
     "warm_up",

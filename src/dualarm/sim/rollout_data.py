@@ -12,6 +12,7 @@ import numpy as np
 
 from dualarm.sim.constraints import Margins, margins_of
 from dualarm.sim.kernels import OK, STATUS_TEXT
+from dualarm.sim.measures import Measures, rollout_measures
 from dualarm.trajectory.polynomial import Trajectory
 
 LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
@@ -71,6 +72,11 @@ class Rollout:
     def margins(self) -> Margins:
         """The constraint margins of eq. 19 over every recorded sample."""
         return rollout_margins(self)
+
+    @cached_property
+    def measures(self) -> Measures:
+        """Time, energy, losses and jerk of the run over its reference (:mod:`.measures`)."""
+        return rollout_measures(self)
 
     @property
     def covers_motion(self) -> bool:

@@ -18,9 +18,10 @@ FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not No
 POLY_KEYS = {
     "scenario", "trajectory", "method", "loop", "seed", "duration", "load_distribution",
     "feasible", "coefficients", "binding", "margins", "evaluations", "wall_time", "version",
-    "notes",
+    "notes", "measures",
 }  # fmt: skip
-"""The optimize JSON of DESIGN §6, with ``load_distribution`` beside ``duration`` (§13)."""
+"""The optimize JSON of DESIGN §6, with ``load_distribution`` beside ``duration`` (§13) and the
+closed-loop run's ``measures`` (DESIGN §14: duration, energy, losses, jerk, jerk_peak)."""
 
 
 def test_the_kinds_of_the_design():
@@ -57,6 +58,8 @@ def test_free_without_its_planner_is_a_clear_error(paper):
 def test_polynomial_json_keys_are_unchanged(paper):
     d = dualarm.optimize(paper, trajectory="quintic", method="exact").to_dict()
     assert set(d) == POLY_KEYS and len(d["coefficients"]["x"]) == 6
+    assert set(d["measures"]) == {"duration", "energy", "losses", "jerk", "jerk_peak"}
+    assert d["measures"]["duration"] == pytest.approx(d["duration"])
     assert dualarm.optimize(paper, "cubic", "bisect").method == "bisect"
 
 
