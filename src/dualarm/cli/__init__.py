@@ -15,6 +15,7 @@ from dualarm.cli import (  # noqa: F401  (each module registers its commands on 
     scenario_cmd,
     simulate_cmd,
     sweep_cmd,
+    tradeoff_cmd,
 )
 from dualarm.cli.common import app
 

@@ -36,6 +36,9 @@ PENALTY = 10.0
 SIGMA0 = 0.03
 """Initial CMA-ES step size in the unit box of the control points."""
 FIT_SAMPLES = 400
+IMPROVEMENT = 1e-9
+"""A candidate replaces the best so far when its measure is smaller by this fraction (ties keep
+the earlier one: the stretched motion first)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,7 +159,7 @@ def minimise_at_duration(
 
     best: tuple[float, Scored | None, np.ndarray | None, str] = (np.inf, None, None, "stretched")
     for k, s in enumerate(first):
-        if s.feasible and s.measures.value(obj) < best[0]:
+        if s.feasible and s.measures.value(obj) < best[0] * (1 - IMPROVEMENT):
             cp = None if k == 0 else np.sort(np.clip(starts[k - 1], 0, 1))
             best = (s.measures.value(obj), s, cp, "stretched" if k == 0 else "start")
     scores = [score(s) for s in first[1:]]
@@ -185,6 +188,6 @@ def minimise_at_duration(
             spent += len(X)
             es.tell(X, [score(s) for s in runs])
             for x, s in zip(X, runs, strict=True):
-                if s.feasible and s.measures.value(obj) < best[0]:
+                if s.feasible and s.measures.value(obj) < best[0] * (1 - IMPROVEMENT):
                     best = (s.measures.value(obj), s, np.sort(np.clip(x, 0, 1)), "cmaes")
     return Best(best[1], base, best[2], best[3], problem.rollouts)
