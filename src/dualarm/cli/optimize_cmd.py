@@ -52,6 +52,19 @@ BudgetOpt = Annotated[
         "(default 3000).",
     ),
 ]
+ObjectiveOpt = Annotated[
+    str,
+    typer.Option(
+        "--objective",
+        help="time (default: the shortest T_f) or time+jerk: minimise T_f + w ∫Σ q⃛² dt, the "
+        "weighted sum of the paper's ref. [12], a point of the time-jerk front (spline only; "
+        "give --weight).",
+    ),
+]
+WeightOpt = Annotated[
+    float | None,
+    typer.Option("--weight", help="w of --objective time+jerk [s per rad² s⁻⁵], e.g. 1e-4."),
+]
 PlotsOpt = Annotated[
     Path | None,
     typer.Option(
@@ -87,6 +100,8 @@ def optimize(
     export: ExportOpt = None,
     rate: RateOpt = None,
     robust: RobustOpt = False,
+    objective: ObjectiveOpt = "time",
+    weight: WeightOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
@@ -99,7 +114,9 @@ def optimize(
     epsilon) <= 1 - confidence, the binding sample, and the violation count, rate and
     Clopper-Pearson interval on M fresh plants. A scenario without an uncertainty section,
     --method exact, --loop open or a kind without a robust planner is bad input (exit 2) with
-    --robust."""
+    --robust. --objective time+jerk --weight w minimises T_f + w times the joint jerk (spline,
+    closed loop): one point of the front of dualarm tradeoff --objective jerk. The JSON's
+    "measures" are the answer's time, energy, losses and jerk on the closed loop."""
     import numpy as np
 
     from dualarm.cli.checks import check_outputs, check_statics
@@ -115,10 +132,17 @@ def optimize(
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
+    _check_objective(objective, weight, trajectory, robust)
     check_outputs(json_path, export, plots=plots)
     sc = load_scenario(scenario)
     check_statics(sc, trajectory)
-    res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+    if objective == "time+jerk":
+        from dualarm.plan.tradeoff.weighted import BUDGET, weighted_time_jerk
+
+        assert weight is not None
+        res = weighted_time_jerk(sc, weight, seed=seed, budget=budget or BUDGET)
+    else:
+        res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)
@@ -145,6 +169,11 @@ def optimize(
         )
     if "free_path_bound" in d:
         say(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
+    if "weight" in d:
+        say(
+            f"  time+jerk: jerk = {d['jerk']:.6g} rad² s⁻⁵, cost T_f + w jerk = {d['cost']:.6g} "
+            f"s (w = {d['weight']:g}); T* = {d['t_star']:.6g} s"
+        )
     if res.robust is not None:
         _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
     for note in res.notes:
@@ -152,6 +181,23 @@ def optimize(
     say("  " + res.polynomial_text().replace("\n", "\n  "))
     if export:
         say(f"  plan: {export}")
+
+
+def _check_objective(objective: str, weight: float | None, kind: str, robust: bool) -> None:
+    """Bad input (exit 2) unless the objective is time, or time+jerk with a weight >= 0 on the
+    spline kind, not robust."""
+    if objective not in ("time", "time+jerk"):
+        raise DualArmError(f"--objective must be time or time+jerk, got {objective!r}")
+    if objective == "time":
+        if weight is not None:
+            raise DualArmError("--weight goes with --objective time+jerk")
+        return
+    if weight is None or not (weight >= 0 and weight != float("inf")):
+        raise DualArmError(f"--objective time+jerk needs --weight w >= 0 (finite), got {weight}")
+    if kind != "spline" or robust:
+        raise DualArmError(
+            "--objective time+jerk is planned with the spline kind (-t spline), not robust"
+        )
 
 
 def _print_robust(r: Any, keys: tuple[str, ...]) -> None:

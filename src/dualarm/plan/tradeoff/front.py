@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
+from dualarm.plan.kinds.spline import CONTROL_POINTS
 from dualarm.plan.tradeoff.fixed_duration import FixedDuration, fit_time_law, minimise_at_duration
 from dualarm.plan.tradeoff.pareto import nondominated
 from dualarm.scenario import Scenario, as_scenario
@@ -34,7 +35,6 @@ POINT_BUDGET = 150
 """CMA-ES closed-loop runs per duration (after the starts)."""
 PLAN_BUDGET = 1500
 """The spline kind's CMA-ES budget for T*."""
-CONTROL_POINTS = 8
 SPAN = (1.0, 1.5, 11)
 """Default durations: 11 from T* to 1.5 T*."""
 _METHODS = {"cubic": "bisect", "quintic": "bisect"}
