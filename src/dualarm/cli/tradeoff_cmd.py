@@ -160,6 +160,9 @@ def tradeoff(
         say(
             f"  hypervolume: epsilon-constraint {c['hypervolume_epsilon']:.4f}, "
             f"{c['method']} {c['hypervolume_search']:.4f} ({c['rollouts']} closed-loop runs each)"
+            f"; read at the same durations {c['hypervolume_search_at_durations']:.4f} (lower at "
+            f"{c['search_lower_at']}, epsilon lower at {c['epsilon_lower_at']} of "
+            f"{len(front.points)})"
         )
     for f in files:
         say(f"  wrote {f}")
