@@ -59,3 +59,12 @@ def test_dominance_and_hypervolume():
     hv = hypervolume(F[:2], np.zeros(2), np.array([4.0, 6.0]))
     assert hv == pytest.approx((3 * 1 + 2 * 2) / 24)
     assert hypervolume(np.array([[5.0, 1.0]]), np.zeros(2), np.array([4.0, 6.0])) == 0.0
+
+
+def test_pareto_search_reports_both_hypervolumes(paper, jerk_front):
+    from dualarm.plan.tradeoff.pareto_search import compare_with_pareto_search
+
+    c = compare_with_pareto_search(paper, jerk_front, budget=40).extra["pareto_search"]
+    assert c["rollouts"] <= 40 and c["budget"] == 40
+    assert 0.0 <= c["hypervolume_epsilon"] <= 1.0 and 0.0 <= c["hypervolume_search"] <= 1.0
+    assert len(c["search_at_durations"]) == len(jerk_front.points)
