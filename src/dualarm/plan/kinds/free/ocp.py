@@ -147,12 +147,31 @@ def check_torque_max(closed_loop: ClosedLoop, torque_max: np.ndarray | None) -> 
     return tm
 
 
+def distributed_torque(
+    closed_loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, tmax: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, q̇, τ) (n, 6) along (z, ż, z̈) (n, 3): the minimum-norm inverse dynamics (eq. 4, 8,
+    compiled), plus with the optimal load distribution the internal-wrench torque M λ whose λ
+    minimises max_j |τ_j| / tmax_j per sample (:func:`~dualarm.control.distribution.
+    minimax_internal`, exact): the torque the OCP's rows bound, so its ratio to ``tmax`` is
+    <= 1 wherever some λ keeps every joint inside ``tmax``."""
+    q, qd, tau = closed_loop.inverse_dynamics(z, zd, zdd)
+    if closed_loop.distribution == "min_norm":
+        return q, qd, tau
+    from dualarm.control.distribution import internal_torque_map, minimax_internal
+
+    M = internal_torque_map(closed_loop.model, q, z[:, 2])
+    lam, _ = minimax_internal(tau, M, tmax)
+    return q, qd, tau + (M @ lam[:, :, None])[:, :, 0]
+
+
 def static_check(closed_loop: ClosedLoop, tmax: np.ndarray) -> None:
     """InfeasibleError when holding the object at rest at the start or goal needs more than
-    ``tmax`` [N m] at some joint (no motion can then meet the limits)."""
+    ``tmax`` [N m] at some joint (no motion can then meet the limits), with the loop's load
+    distribution (:func:`distributed_torque`)."""
     sc = closed_loop.scenario
     z = np.stack([as_array(sc.task.start), as_array(sc.task.goal)])
-    _, _, tau = closed_loop.inverse_dynamics(z, np.zeros((2, 3)), np.zeros((2, 3)))
+    _, _, tau = distributed_torque(closed_loop, z, np.zeros((2, 3)), np.zeros((2, 3)), tmax)
     over = np.abs(tau) > tmax
     if np.any(over):
         k, j = (int(v) for v in np.argwhere(over)[0])
@@ -163,13 +182,21 @@ def static_check(closed_loop: ClosedLoop, tmax: np.ndarray) -> None:
         )
 
 
-def fine_check(closed_loop: ClosedLoop, trajectory: Trajectory, points: int) -> dict[str, Any]:
+def fine_check(
+    closed_loop: ClosedLoop,
+    trajectory: Trajectory,
+    points: int,
+    torque_max: np.ndarray | None = None,
+) -> dict[str, Any]:
     """Of ``trajectory`` on ``points`` uniform samples (the compiled open loop): "torque" the
     max |τ| per joint (6,) [N m], "velocity" max |q̇|/v_max, "joint_margin" the smallest
-    distance to a joint limit [rad], "sin_elbow" the smallest |sin q_i2|."""
-    t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
-    q, qd, tau = closed_loop.inverse_dynamics(*trajectory.evaluate(t))
+    distance to a joint limit [rad], "sin_elbow" the smallest |sin q_i2|. τ is that of the
+    loop's load distribution, with the optimal one the best internal wrench against
+    ``torque_max`` (default the model's limits) at each sample (:func:`distributed_torque`)."""
     lim = closed_loop.model.limits
+    tmax = lim[3] if torque_max is None else np.asarray(torque_max, float)
+    t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
+    q, qd, tau = distributed_torque(closed_loop, *trajectory.evaluate(t), tmax)
     return {
         "torque": np.max(np.abs(tau), axis=0),
         "velocity": float(np.max(np.abs(qd) / lim[2])),
@@ -358,7 +385,7 @@ def _backoff_loop(
     while True:
         first, sol, w, it = _solve_pair(problem, scale * tmax, warm, smooth)
         wall, iters = wall + w, iters + it
-        chk = fine_check(problem.closed_loop, sol.trajectory("free"), check_points)
+        chk = fine_check(problem.closed_loop, sol.trajectory("free"), check_points, tmax)
         excess = max(float(np.max(chk["torque"] / tmax)), chk["velocity"]) - 1.0
         if excess <= TORQUE_TOLERANCE or n_back >= backoffs:
             return _Run(first, sol, chk, scale, wall, iters, n_back)

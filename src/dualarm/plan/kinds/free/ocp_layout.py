@@ -1,7 +1,8 @@
 """Layout of the free-path NLP's decision vector, and the sparse assembly of its parts.
 
 x = [T, z_0 .. z_N, z'_0 .. z'_N, z''_0 .. z''_N] (1 + 9 (N + 1),), each node 3 values
-(see :mod:`dualarm.plan.kinds.free.ocp_problem`). Constraint points are (interval k, fraction σ);
+(see :mod:`dualarm.plan.kinds.free.ocp_problem`), followed with the optimal load distribution
+by the internal wrench λ_m (3,) of every constraint point m (:func:`internal_index`). Constraint points are (interval k, fraction σ);
 a point's local variables w = (T, z_k, z'_k, z''_k, z''_{k+1}) (13,) are scattered from x by
 :func:`local_index`. The points' small derivative blocks (one CasADi function mapped over all
 points) are placed into the global sparse Jacobian and upper-triangular Hessian here, so that
@@ -39,6 +40,25 @@ def eval_points(N: int, subpoints: int) -> tuple[np.ndarray, np.ndarray]:
             ks.append(k)
             ss.append(j / (subpoints + 1))
     return np.array(ks), np.array(ss)
+
+
+def internal_index(N: int, ks: np.ndarray) -> np.ndarray:
+    """(16, M) the local indices of :func:`local_index` followed by those of each point's
+    internal wrench λ_m (3,), stored after the nodes in point order:
+    x[size(N) + 3 m + r] (the optimal load distribution). Still ascending in each column."""
+    m = np.arange(len(ks))
+    lam = [size(N) + 3 * m + r for r in range(3)]
+    return np.vstack([local_index(N, ks), np.array(lam)])
+
+
+def pad_columns(A: ca.DM, nx: int) -> ca.DM:
+    """A (r, c) with zero columns appended up to nx (the λ block of the decision vector)."""
+    return A if A.shape[1] == nx else ca.horzcat(A, ca.DM(A.shape[0], nx - A.shape[1]))
+
+
+def pad_square(Q: ca.DM, nx: int) -> ca.DM:
+    """Q (c, c) with zero rows and columns appended up to (nx, nx)."""
+    return Q if Q.shape[0] == nx else ca.diagcat(Q, ca.DM(nx - Q.shape[0], nx - Q.shape[0]))
 
 
 def local_index(N: int, ks: np.ndarray) -> np.ndarray:

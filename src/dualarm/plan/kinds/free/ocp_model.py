@@ -29,7 +29,7 @@ import numpy as np
 
 from dualarm.model.system import DualArmSystem
 
-__all__ = ["local_functions", "point_function", "reach_bounds"]
+__all__ = ["internal_map_function", "local_functions", "point_function", "reach_bounds"]
 
 
 def _inv3(m: ca.SX) -> ca.SX:
@@ -205,8 +205,37 @@ def reach_bounds(system: DualArmSystem, sin_margin: float) -> tuple[np.ndarray, 
     return np.full(2, -c), np.full(2, c)
 
 
+def _rotation6(theta: ca.SX) -> ca.SX:
+    """blockdiag(R(θ), 1, R(θ), 1) (6, 6): object-frame arm wrenches to the base frame."""
+    c, s = ca.cos(theta), ca.sin(theta)
+    R = ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+    return ca.diagcat(R, R)
+
+
+def internal_map_function(system: DualArmSystem, sin_margin: float = 0.0) -> ca.Function:
+    """CasADi function ``internal_map(z) -> M`` (6, 3): the joint torques [N m] of a unit
+    internal wrench λ, M = J_Bᵀ N(θ) with N(θ) = blockdiag(R(θ), 1, R(θ), 1) N_obj
+    (docs/architecture.md, *Load distribution and grasp limits*; the symbolic twin of
+    :func:`dualarm.plan.path.path_samples._internal_maps`).
+
+    λ is arm 1's internal wrench (f_x, f_y, m) in the object frame, N_obj the constant basis
+    of null(E) of :func:`~dualarm.plan.path.path_samples.internal_wrench_basis`; J_i the arm
+    Jacobians of the same closed-form inverse kinematics as :func:`point_function` (eq. 1).
+    J_Bᵀ F_int moves nothing (Lemma 1), so τ_mn + M λ is the torque of any load distribution.
+    """
+    from dualarm.plan.path.path_samples import internal_wrench_basis
+
+    z = ca.SX.sym("z", 3)
+    zero = ca.SX.zeros(3)
+    floor = max(1e-12, 0.25 * float(sin_margin) ** 2)
+    J = [_arm(system, i, z, zero, zero, floor)["J"] for i in range(2)]
+    N = _rotation6(z[2]) @ ca.DM(internal_wrench_basis(system))
+    M = ca.vertcat(J[0].T @ N[0:3, :], J[1].T @ N[3:6, :])
+    return ca.Function("internal_map", [z], [M], ["z"], ["M"])
+
+
 def local_functions(
-    system: DualArmSystem, sin_margin: float, intervals: int
+    system: DualArmSystem, sin_margin: float, intervals: int, *, internal: bool = False
 ) -> tuple[ca.Function, ca.Function, ca.Function]:
     """The NLP's constraint row (20,) of one point from its local variables w = (T, z_k, z'_k,
     z''_k, z''_{k+1}) (13,), its fraction σ in the interval, q_ref (6,) and τmax (6,);
@@ -216,12 +245,18 @@ def local_functions(
     point's (z, z', z'') = L(σ) w[1:] is linear in the nodes, so the derivatives are
     chained by hand from those of φ in s (9 variables): about a third of the work of
     differentiating in w directly.
+
+    ``internal`` (the optimal load distribution): w gains the point's internal wrench λ (3,)
+    [N, N, N m] (w is then (16,)) and the torque rows become (τ_mn + M(z) λ) / τmax
+    (:func:`internal_map_function`); φ is then differentiated in (s, λ) (12 variables) and λ
+    enters w unchanged.
     """
     h = 1.0 / intervals
-    w = ca.SX.sym("w", 13)
+    nw = 16 if internal else 13
+    w = ca.SX.sym("w", nw)
     sigma, q_ref, tmax = ca.SX.sym("sigma"), ca.SX.sym("q_ref", 6), ca.SX.sym("tmax", 6)
     lam = ca.SX.sym("lam", 20)
-    T, nodes = w[0], w[1:]
+    T, nodes = w[0], w[1:13]
     d = sigma * h
     eye, zero = ca.SX.eye(3), ca.SX.zeros(3, 3)
     a3, a2 = d**3 / (6 * h), d**2 / (2 * h)
@@ -232,18 +267,28 @@ def local_functions(
     sv = ca.SX.sym("s", 9)
     point = point_function(system, sin_margin)
     tau, qd, q, c2 = point(sv[0:3], sv[3:6], sv[6:9], q_ref)
+    if internal:
+        lv = ca.SX.sym("l", 3)
+        tau = tau + internal_map_function(system, sin_margin)(sv[0:3]) @ lv
+        sv_all = ca.vertcat(sv, lv)
+    else:
+        sv_all = sv
     phi = ca.vertcat(tau / tmax, qd, q, c2)
     phi_fn = ca.Function(
         "phi",
-        [sv, q_ref, tmax, lam],
-        [phi, ca.jacobian(phi, sv), ca.hessian(ca.dot(lam, phi), sv)[0]],
+        [sv_all, q_ref, tmax, lam],
+        [phi, ca.jacobian(phi, sv_all), ca.hessian(ca.dot(lam, phi), sv_all)[0]],
     )
     s = ca.vertcat(y0, y1 / T, y2 / T**2)
+    if internal:
+        s = ca.vertcat(s, w[13:16])
     row, Jp, Hp = phi_fn(s, q_ref, tmax, lam)
     Js = ca.horzcat(
         ca.vertcat(ca.SX.zeros(3), -y1 / T**2, -2 * y2 / T**3),
         ca.vertcat(L0, L1 / T, L2 / T**2),
     )
+    if internal:
+        Js = ca.diagcat(Js, eye)  # λ enters (s, λ) unchanged
     jac = Jp @ Js
     # second derivatives of s in w: only those involving T are nonzero
     gs = Jp.T @ lam
@@ -251,6 +296,8 @@ def local_functions(
     h_tt = ca.dot(g1, 2 * y1 / T**3) + ca.dot(g2, 6 * y2 / T**4)
     h_tn = -(L1.T @ g1) / T**2 - 2 * (L2.T @ g2) / T**3
     second = ca.vertcat(ca.horzcat(h_tt, h_tn.T), ca.horzcat(h_tn, ca.SX.zeros(12, 12)))
+    if internal:
+        second = ca.diagcat(second, ca.SX.zeros(3, 3))
     hess = ca.triu(Js.T @ Hp @ Js + second)
     args, names = [w, sigma, q_ref, tmax], ["w", "sigma", "q_ref", "tmax"]
     # the row itself without the λ-dependent parts

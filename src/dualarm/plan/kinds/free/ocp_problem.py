@@ -74,6 +74,24 @@ DURATION_RANGE = (0.05, 20.0)
 """Bounds on T in units of the straight-path bound (keeps IPOPT from running off)."""
 
 
+def internal_wrench_free(closed_loop: ClosedLoop) -> bool:
+    """Whether the NLP carries the internal wrench λ per constraint point: the closed loop's
+    controller runs the optimal load distribution (``[controller] load_distribution =
+    "optimal"``, docs/architecture.md). DualArmError with ``[grasp]`` limits as well: their
+    rows are not in this NLP (the topp kind plans them)."""
+    dist = closed_loop.distribution
+    if dist == "min_norm":
+        return False
+    if dist != "optimal":
+        raise DualArmError(f"the free-path planner knows no load distribution {dist!r}")
+    if closed_loop.grasp is not None:
+        raise DualArmError(
+            "the free kind does not plan [grasp] limits with load_distribution = optimal "
+            "(use the topp kind, or drop [grasp])"
+        )
+    return True
+
+
 @dataclass(frozen=True, eq=False)
 class FreePathSolution:
     """One IPOPT answer: duration T [s], nodes u (N+1,), z, z' = T ż, z'' = T² z̈ (N+1, 3),
@@ -92,6 +110,8 @@ class FreePathSolution:
     iterations: int
     wall_time: float
     success: bool
+    internal: np.ndarray | None = None
+    """(M, 3) λ at the constraint points (the optimal load distribution), else None."""
 
     def trajectory(self, kind: str = "free") -> Trajectory:
         """z(t) as a piecewise-cubic Trajectory, exactly the solver's cubic on each interval.
@@ -162,6 +182,7 @@ class FreePathProblem:
         self.bound_duration = float(bound.duration)
         self._bound_reference = bound.reference()
         self.closed_loop = closed_loop
+        self.internal = internal_wrench_free(closed_loop)
         self.intervals = N = int(intervals)
         self.subpoints = int(subpoints)
         self.sin_margin = float(sin_margin)
@@ -173,22 +194,27 @@ class FreePathProblem:
     def _build(self) -> None:
         N = self.intervals
         model = self.closed_loop.model
-        self.nx = nx = layout.size(N)
-        x = ca.MX.sym("x", nx)
-        p = ca.MX.sym("p", 8)  # τmax (6), w_T, w_J
         ks, ss = layout.eval_points(N, self.subpoints)
         self.n_points = M = len(ks)
+        self.nx = nx = layout.size(N) + (3 * M if self.internal else 0)
+        x = ca.MX.sym("x", nx)
+        p = ca.MX.sym("p", 8)  # τmax (6), w_T, w_J
         self.eval_u = (ks + ss) / N
         zg, _, _ = self._bound_reference.evaluate(self.eval_u * self.bound_duration)
         q_ref = model.joint_angles(zg).T  # unwrapped by continuity along the straight path
         self.x_guess = self._sample_bound()
-        idx = layout.local_index(N, ks)
-        f_row, f_jac, f_hess = local_functions(model, self.sin_margin, N)
-        W = ca.reshape(x[idx.T.ravel().tolist()], 13, M)
+        if self.internal:
+            self.x_guess = np.concatenate([self.x_guess, self._internal_guess().ravel()])
+            idx = layout.internal_index(N, ks)
+        else:
+            idx = layout.local_index(N, ks)
+        f_row, f_jac, f_hess = local_functions(model, self.sin_margin, N, internal=self.internal)
+        W = ca.reshape(x[idx.T.ravel().tolist()], idx.shape[0], M)
         consts = [ca.DM(ss).T, ca.DM(q_ref), ca.repmat(p[:6], 1, M)]
-        A_eq = layout.continuity_matrix(N)
+        A_eq = layout.pad_columns(layout.continuity_matrix(N), nx)
         g = ca.vertcat(ca.mtimes(ca.DM(A_eq), x), ca.vec(f_row.map(M)(W, *consts)))
-        Q = layout.jerk_matrix(N) / self._jerk_ref()  # ½ xᵀ Q x = h Σ |j|² / J_ref
+        # ½ xᵀ Q x = h Σ |j|² / J_ref
+        Q = layout.pad_square(layout.jerk_matrix(N), nx) / self._jerk_ref()
         f = p[6] * x[0] / self.bound_duration + p[7] * 0.5 * ca.bilin(ca.DM(Q), x, x)
         # Jacobian and Hessian of the Lagrangian assembled from the points' small blocks
         jac = ca.vertcat(ca.DM(A_eq), layout.scatter_jacobian(f_jac.map(M)(W, *consts), idx, nx))
@@ -225,10 +251,22 @@ class FreePathProblem:
         z, zd, zdd = self._bound_reference.evaluate(self.u * T)
         return self.pack(T, z, zd * T, zdd * T**2)
 
+    def _internal_guess(self) -> np.ndarray:
+        """(M, 3) λ at the constraint points of the initial guess: the controller's own
+        minimax distribution (:func:`~dualarm.control.distribution.plan_internal_wrench`) of
+        the straight-path bound's motion there; λ is arm 1's part of that internal wrench
+        (the object frame; :func:`~dualarm.plan.path.path_samples.internal_wrench_basis`)."""
+        from dualarm.control.distribution import plan_internal_wrench
+
+        z, zd, zdd = self._bound_reference.evaluate(self.eval_u * self.bound_duration)
+        q, _, tau0 = self.closed_loop.inverse_dynamics(z, zd, zdd)
+        return plan_internal_wrench(self.closed_loop.model, z, zd, zdd, q, tau0)[:, :3]
+
     def _jerk_ref(self) -> float:
         """Σ h |j|² of the initial guess (scale of the smoothing objective)."""
         h = 1.0 / self.intervals
-        z2 = self.x_guess[layout.offsets(self.intervals)[2] :].reshape(-1, 3)
+        off = layout.offsets(self.intervals)[2]
+        z2 = self.x_guess[off : layout.size(self.intervals)].reshape(-1, 3)
         return float(h * np.sum((np.diff(z2, axis=0) / h) ** 2))
 
     def pack(self, duration: float, z: np.ndarray, z1: np.ndarray, z2: np.ndarray) -> np.ndarray:
@@ -289,7 +327,7 @@ class FreePathProblem:
         stats = solver.stats()
         xs = np.asarray(res["x"]).ravel()
         N = self.intervals
-        blocks = xs[1:].reshape(3, N + 1, 3)
+        blocks = xs[1 : layout.size(N)].reshape(3, N + 1, 3)
         return FreePathSolution(
             duration=float(xs[0]),
             u=self.u.copy(),
@@ -303,4 +341,5 @@ class FreePathProblem:
             iterations=int(stats.get("iter_count", -1)),
             wall_time=wall,
             success=bool(stats.get("success", False)),
+            internal=xs[layout.size(N) :].reshape(-1, 3) if self.internal else None,
         )
