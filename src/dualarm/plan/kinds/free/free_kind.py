@@ -6,7 +6,9 @@ IPOPT; its own module). This adapter turns it into a closed-loop-verified plan w
 machinery of :func:`dualarm.plan.kinds.verify.make_executable`: plan at the nominal torque limits
 (that duration is the *free-path bound*, the OCP's own optimum, reported in ``details``),
 simulate on every plant, shrink the limits by the feedback the closed loop adds, re-plan, and
-bisect a final time stretch on the closed loop. Units: s, N m.
+bisect a final time stretch on the closed loop. With ``load_distribution = "optimal"`` the OCP
+plans λ per constraint point only to prove that a distribution exists; the closed loop's
+controller computes its own (minimax) one. Units: s, N m.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 The path is free: the fastest rest-to-rest motion from the task's start to its goal under the
 torque limits of the controller's own torque map (the minimum-norm inverse dynamics of eq. 4,
-8, as ``exact`` uses it), the joint velocity and angle limits of eq. 19, and reach (both wrists
+8, as ``exact`` uses it; with ``load_distribution = "optimal"`` plus the internal wrench, free at
+every constraint point, and re-checked with the best one per sample, :func:`distributed_torque`), the joint velocity and angle limits of eq. 19, and reach (both wrists
 inside their annuli, |sin q_i2| >= ``sin_margin``). It is a lower bound for every time law on
 every path, in particular for the straight path's time-optimal bound
 (:func:`dualarm.plan.path.toppra_bound.time_optimal_bound`).

@@ -11,7 +11,10 @@ the compiled :meth:`dualarm.sim.ClosedLoop.inverse_dynamics`: at one object stat
 - H = Sᵀ D S + diag(rotor), D_ab = M_ab cos(φa - φb) + δ_ab I_a, C q̇ = Sᵀ C_φ φ̇ with
   (C_φ)_ab = M_ab sin(φa - φb) φ̇_b, G = Sᵀ (g μ_a cos φa) (eq. 2, rotor inertia on diag H);
 - the object wrench F_z = H_z z̈ + g_z (eq. 3, C_z = 0) shared by the minimum-norm
-  distribution F = E⁺ F_z, E⁺ = Eᵀ (E Eᵀ)⁻¹ (eq. 4, 8), and τ = H q̈ + C q̇ + G + J_Bᵀ F.
+  distribution F = E⁺ F_z, E⁺ = Eᵀ (E Eᵀ)⁻¹ (eq. 4, 8), and τ = H q̈ + C q̇ + G + J_Bᵀ F;
+- for the optimal load distribution, the torque of a unit internal wrench M = J_Bᵀ N(θ),
+  N(θ) = blockdiag(R(θ), 1, R(θ), 1) N_obj (:func:`internal_map_function`), so that the
+  torque rows bound τ + M λ (docs/architecture.md, *Load distribution and grasp limits*).
 
 Joint angles (only needed for the joint limits) are q = q_ref + atan2(sin(q - q_ref),
 cos(q - q_ref)) with cos q, sin q of each relative angle from the absolute ones and q_ref a

@@ -17,6 +17,16 @@ parameter, so reduced limits need no rebuild), q̇ / v_max ∈ [-1, 1], joint_mi
 joint_max, and cos q_i2 inside :func:`dualarm.plan.kinds.free.ocp_model.reach_bounds`. The torque
 map is :func:`dualarm.plan.kinds.free.ocp_model.point_function`.
 
+With the optimal load distribution (the closed loop's ``distribution == "optimal"``,
+docs/architecture.md *Load distribution and grasp limits*) the decision vector also holds, per
+constraint point m, arm 1's internal wrench λ_m (3,) in the object frame [N, N, N m], and the
+torque rows are (τ_mn + M(z) λ_m) / τmax ∈ [-1, 1] with M = J_Bᵀ N(θ)
+(:func:`dualarm.plan.kinds.free.ocp_model.internal_map_function`): a motion is feasible iff some
+internal wrench keeps every joint inside its limit at every point, which is what the
+controller's minimax distribution then finds (its ratio is <= 1 wherever such a λ exists).
+λ_m starts at the controller's own distribution of the initial guess. The ``min_norm`` NLP is
+unchanged (no λ, the same rows). ``[grasp]`` limits with ``optimal`` are refused.
+
 Objective w_T T / T_ref + w_J Σ_k h |j_k|² / J_ref, with the weights (w_T, w_J) a parameter:
 (1, 0) is the minimum-time solve; (0, 1) with T fixed by its bounds the jerk-smoothing solve
 that removes the chattering of the time-optimal answer (one solver object serves both).
@@ -147,7 +157,8 @@ class FreePathProblem:
 
     Raises
     ------
-    DualArmError : bad sizes, a task that is not rest-to-rest or has no motion;
+    DualArmError : bad sizes, a task that is not rest-to-rest or has no motion, ``[grasp]``
+        limits with the optimal load distribution (:func:`internal_wrench_free`);
     UnreachableError : the straight path (the unwrapping reference) leaves the workspace.
     """
 
@@ -176,13 +187,13 @@ class FreePathProblem:
         self.zf = as_array(sc.task.goal)
         if not np.any(self.zf - self.z0):
             raise DualArmError("the task's start and goal coincide: there is no motion to plan")
+        self.internal = internal_wrench_free(closed_loop)
         t0 = time.perf_counter()
         if bound is None:
             bound = bound_on_loop(sc, closed_loop)
         self.bound_duration = float(bound.duration)
         self._bound_reference = bound.reference()
         self.closed_loop = closed_loop
-        self.internal = internal_wrench_free(closed_loop)
         self.intervals = N = int(intervals)
         self.subpoints = int(subpoints)
         self.sin_margin = float(sin_margin)
