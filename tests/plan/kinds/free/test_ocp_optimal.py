@@ -7,7 +7,7 @@ and grasp limits*). References here are independent of the CasADi model: the num
 Lemma 1 (Aᵀ J_Bᵀ = E, so the internal torques move nothing: Aᵀ M = E N = 0), and the answers
 of the min_norm OCP recorded before λ existed.
 
-Measured on ``paper`` (shared 2-core machine): N = 8 gives T* = 0.7849 s with optimal against
+Measured on ``paper`` (shared 2-core machine): N = 8 gives T* = 0.7977 s with optimal against
 1.1144 s (N = 10) with min_norm; at N = 100 the verified free motion is 0.69461 s against its own
 OCP optimum 0.69418 s (+0.06 %) and topp's 0.72843 s.
 """
