@@ -57,7 +57,9 @@ PlotsOpt = Annotated[
     typer.Option(
         "--plots",
         help="Write figures into DIR (with --robust also the torque envelope over the "
-        "training plants and their margin histograms).",
+        "training plants and their margin histograms), and DIR/index.html: one page with "
+        "the plan's table and interactive plots, works offline (plotly.min.js beside it), "
+        "numbers as in DIR/summary.json; its file:// address is printed.",
     ),
 ]
 RobustOpt = Annotated[
@@ -127,8 +129,9 @@ def optimize(
         write_json_atomic(json_path, res.to_dict())
     if export:
         write_plan_csv(export, res.plan(rate))
+    page = None
     if plots:
-        _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, res.method))
+        page = _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, res.method))
     n = res.evaluations
     say(
         f"{sc.name} {trajectory} {res.method} ({res.loop} loop{', robust' if robust else ''}): "
@@ -152,6 +155,8 @@ def optimize(
     say("  " + res.polynomial_text().replace("\n", "\n  "))
     if export:
         say(f"  plan: {export}")
+    if page is not None:
+        say(f"  report: {_uri(page)}")
 
 
 def _print_robust(r: Any, keys: tuple[str, ...]) -> None:
@@ -204,9 +209,13 @@ def _run_with_progress(
         )
 
 
-def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]:
+def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> Path:
+    """The figures of a plan into ``out`` and its page (summary.json, index.html); returns the
+    page's path."""
     from dualarm.plan.kinds.registry import METHOD_LABELS
+    from dualarm.report.export import jsonable
     from dualarm.report.figures import convergence_figure, rollout_figures
+    from dualarm.report.page_sections import plan_page, write_page
     from dualarm.sim.simulate import simulate as run_sim
 
     ro = run_sim(sc, res.reference, closed_loop=res.closed_loop)
@@ -220,8 +229,18 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> list[str]
             res.history, path, title=f"{label} convergence: {sc.name} {res.trajectory}"
         )
         files.append(str(path))
+    charts: list[Any] = []
     if res.robust is not None:
         from dualarm.study.robust_rows import robust_figures
 
-        files += robust_figures(sc, res, out, prefix)
-    return files
+        files += robust_figures(sc, res, out, prefix, charts)
+    summary = jsonable(res.to_dict())
+    label = METHOD_LABELS.get(res.method, res.method)
+    page = plan_page(summary, ro, res.history, charts, method_label=label)
+    return write_page(page, out, summary)[1]
+
+
+def _uri(path: Any) -> str:
+    from dualarm.report.page import file_uri
+
+    return file_uri(path)

@@ -63,7 +63,13 @@ def robustness(
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the result JSON.")] = None,
     plots: Annotated[
         Path | None,
-        typer.Option("--plots", help="Write the torque envelope and margin histograms into DIR."),
+        typer.Option(
+            "--plots",
+            help="Write the torque envelope and margin histograms into DIR, and "
+            "DIR/index.html: one page with the table and interactive plots, works offline "
+            "(plotly.min.js beside it), numbers as in DIR/summary.json; its file:// address "
+            "is printed.",
+        ),
     ] = None,
     debug: DebugOpt = False,
 ) -> None:
@@ -128,7 +134,8 @@ def robustness(
     figures = _figures(sc, tr, mc, plots) if plots else []
     _print(mc)
     if figures:
-        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+        say(f"  figures: {', '.join(Path(f).name for f in figures[:-3])} in {plots}")
+        say(f"  report: {_uri(figures[-2])}")
     if mc.violations:
         raise typer.Exit(1)
 
@@ -176,12 +183,16 @@ def _print(mc: Any) -> None:
         say(f"    #{w['index']:<5d} margin {w['margin']: .5f}  {what}  [{plant}]")
 
 
-def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
-    from dualarm.report.export import ensure_dir
+def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[Any]:
+    """The figures into ``out``, then summary.json, index.html and plotly.min.js (the last
+    three of the paths returned)."""
+    from dualarm.report.export import ensure_dir, jsonable
+    from dualarm.report.page_sections import monte_carlo_page, write_page
     from dualarm.study.robust_rows import envelope_figures
 
     ensure_dir(out)
-    return envelope_figures(
+    charts: list[Any] = []
+    files = envelope_figures(
         sc,
         tr,
         mc.envelope,
@@ -191,4 +202,13 @@ def _figures(sc: Any, tr: Any, mc: Any, out: Path) -> list[str]:
         f"{sc.name}_{mc.trajectory}_",
         f"{sc.name} {mc.trajectory}, $T_f$ = {mc.duration:.4g} s",
         plants=f"{mc.samples} sampled plants",
+        charts=charts,
     )
+    summary = jsonable(mc.to_dict())
+    return [*files, *write_page(monte_carlo_page(summary, charts), out, summary)]
+
+
+def _uri(path: Any) -> str:
+    from dualarm.report.page import file_uri
+
+    return file_uri(path)

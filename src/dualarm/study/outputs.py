@@ -13,14 +13,18 @@ from typing import Any
 
 from rich.table import Table
 
+from dualarm.model.system import DualArmSystem
 from dualarm.plan.kinds.registry import METHOD_LABELS
-from dualarm.report.export import ensure_dir, write_json_atomic, write_text_atomic
+from dualarm.report.animation import animate
+from dualarm.report.export import ensure_dir, jsonable, write_json_atomic, write_text_atomic
 from dualarm.report.figures import comparison_figure, convergence_figure, rollout_figures
+from dualarm.report.page_sections import add_gifs
 from dualarm.report.phase import phase_plane_figure, torque_limits_figure
 from dualarm.sim import Binding
 from dualarm.study.fastest import FastCase
 from dualarm.study.paper import StudyCase, paper_duration
 from dualarm.study.robust_rows import RobustCase, robust_figures, robust_rows
+from dualarm.study.study_page import study_page
 
 
 def study_rows(cases: list[StudyCase]) -> list[dict[str, str]]:
@@ -126,7 +130,8 @@ def markdown_table(cases: list[StudyCase]) -> str:
 
 
 def _fast_figures(c: FastCase, out: Path) -> list[Path]:
-    """The phase plane, the torques of the fastest verified motion, the CMA-ES convergence."""
+    """The phase plane, the torques of the fastest verified motion and its GIF, the CMA-ES
+    convergence."""
     name = c.scenario.name
     paths = [
         Path(
@@ -150,6 +155,9 @@ def _fast_figures(c: FastCase, out: Path) -> list[Path]:
             )
         )
     )
+    paths.append(
+        Path(animate(DualArmSystem(c.scenario), c.rollouts[k], out / f"{name}_fastest.gif"))
+    )
     for kind, res in c.results.items():
         if res.history:
             p = out / f"{name}_{kind}_{res.method}_convergence.png"
@@ -166,8 +174,8 @@ def write_study(
     fast: list[FastCase] | None = None,
     robust: list[RobustCase] | None = None,
 ) -> list[Path]:
-    """summary.json, summary.md, polynomials.txt and the figures of every case into out_dir
-    (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``; the
+    """summary.json, summary.md, polynomials.txt, the figures of every case and the HTML page
+    (index.html and plotly.min.js beside it, DESIGN §15) into out_dir (the fastest kinds' second table, JSON entry ``fastest`` and figures when ``fast``; the
     robust cases' table, JSON entry ``robust`` and figures when ``robust``)."""
     out = ensure_dir(out_dir)
     fast = fast or []
@@ -182,9 +190,10 @@ def write_study(
         )
     for f in fast:
         written += _fast_figures(f, out)
+    charts: list[Any] = []
     for r in robust:
         tag = f"{r.scenario.name}_{r.kind}_"
-        written += [Path(f) for f in robust_figures(r.scenario, r.result, out, tag)]
+        written += [Path(f) for f in robust_figures(r.scenario, r.result, out, tag, charts)]
     md = []
     if cases:
         md.append(markdown_table(cases))
@@ -200,6 +209,9 @@ def write_study(
     if robust:
         doc["robust"] = [r.summary() for r in robust]
     written.append(write_json_atomic(out / "summary.json", doc))
+    page = study_page(jsonable(doc), cases, fast, charts)
+    add_gifs(page, out)
+    written += page.write(out)
     return written
 
 

@@ -17,6 +17,8 @@ from dualarm.plan.optimize import optimize
 from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.montecarlo import monte_carlo
 from dualarm.plan.robust.plants import TRAINING
+from dualarm.report.page_charts import histogram_chart, plain
+from dualarm.report.page_figures import envelope_figure
 from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
 from dualarm.scenario import Scenario
 from dualarm.sim import CONSTRAINTS, ClosedLoop, simulate
@@ -82,14 +84,17 @@ def robust_rows(cases: list[RobustCase]) -> list[dict[str, str]]:
     return rows
 
 
-def robust_figures(sc: Scenario, res: PlanResult, out: Path, prefix: str = "") -> list[str]:
+def robust_figures(
+    sc: Scenario, res: PlanResult, out: Path, prefix: str = "", charts: list[Any] | None = None
+) -> list[str]:
     """The torque envelope over the training plants against the limits, and the histograms of
-    their smallest margins at the robust answer; returns the paths written."""
+    their smallest margins at the robust answer; returns the paths written (``charts``: a list
+    that the same two as interactive charts are appended to, for the HTML page)."""
     r = res.robust
     if r is None:
         return []
     mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
-    title = f"{sc.name} {res.trajectory}, robust $T_f$ = {res.duration:.5g} s"
+    title = f"{sc.name} {res.trajectory} {res.method}, robust $T_f$ = {res.duration:.5g} s"
     return envelope_figures(
         sc,
         res.reference,
@@ -100,6 +105,7 @@ def robust_figures(sc: Scenario, res: PlanResult, out: Path, prefix: str = "") -
         f"{prefix}robust_",
         title,
         plants=f"the {r.samples} training plants",
+        charts=charts,
     )
 
 
@@ -113,14 +119,30 @@ def envelope_figures(
     prefix: str,
     title: str,
     plants: str,
+    charts: list[Any] | None = None,
 ) -> list[str]:
     """The controller's torque envelope over sampled plants (``envelope`` of a Monte Carlo)
     against the limits, with the nominal plant's torque, and the histograms of the plants'
     smallest margins; files ``{prefix}torque_envelope.png`` and
-    ``{prefix}margin_histograms.png`` in ``out``; returns the paths written."""
+    ``{prefix}margin_histograms.png`` in ``out``; returns the paths written. ``charts``: a
+    list that the same two are appended to as interactive charts (the HTML page's)."""
     loop = ClosedLoop(sc)
     nominal = simulate(sc, reference, closed_loop=loop)
     n = min(len(envelope["t"]), len(nominal.t))
+    kinds = CONSTRAINTS[: margins_by_kind.shape[1]]
+    if charts is not None:
+        head = plain(title)
+        charts += [
+            envelope_figure(
+                envelope["t"][:n],
+                envelope["tau_lo"][:n],
+                envelope["tau_hi"][:n],
+                loop.model.limits[3],
+                f"Robust torque envelope, {head}: controller torque over {plants} vs limits",
+                nominal=nominal.tau[:n],
+            ),
+            histogram_chart(margins_by_kind, kinds, f"Smallest margins, {head}: {plants}"),
+        ]
     return [
         torque_envelope_figure(
             envelope["t"][:n],
@@ -134,7 +156,7 @@ def envelope_figures(
         ),
         margin_histograms_figure(
             margins_by_kind,
-            CONSTRAINTS[: margins_by_kind.shape[1]],
+            kinds,
             out / f"{prefix}margin_histograms.png",
             title=f"{title}: smallest margins of {plants}",
         ),

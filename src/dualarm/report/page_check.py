@@ -1,0 +1,148 @@
+"""Open a written page (:mod:`dualarm.report.page`) in headless Chromium and report what a
+person would see: console errors, plots drawn, the numbers of its tables, the load time and a
+screenshot. For the tests and benchmarks (it needs the ``playwright`` package of the dev
+extra, driving the system's Chromium: no browser download); the library never calls it.
+
+:func:`find_browser` says why no browser can be used (:class:`BrowserUnavailableError`), so that a
+test can be skipped with that reason. Times in s.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dualarm.report.export import PathLike
+
+__all__ = ["BROWSERS", "BrowserUnavailableError", "PageView", "find_browser", "view_page"]
+
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+"""Executables tried in order on PATH (``DUALARM_CHROMIUM`` names one instead)."""
+
+
+class BrowserUnavailableError(RuntimeError):
+    """No headless browser can be driven here; the message says why."""
+
+
+@dataclass(frozen=True)
+class PageView:
+    """What the browser showed: ``errors`` (console errors and uncaught exceptions),
+    ``plots`` (id -> {"title", "drawn", "traces", "axes"}), ``cells`` (the table cells with a
+    data-key: key, fmt, text), ``load_time`` (navigation start to every plot drawn) and the
+    screenshot's path."""
+
+    errors: list[str]
+    plots: dict[str, dict[str, Any]]
+    cells: list[dict[str, str]]
+    load_time: float
+    screenshot: Path | None
+    images: list[dict[str, Any]] = field(default_factory=list)
+    all_drawn: float = float("nan")
+    """From the start to every plot drawn, those below the window included [s]."""
+
+
+def find_browser() -> str:
+    """The Chromium executable to drive; BrowserUnavailableError says why there is none."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        raise BrowserUnavailableError(
+            "the playwright package is not installed (pip install -e '.[dev]')"
+        ) from None
+    env = os.environ.get("DUALARM_CHROMIUM")
+    names = (env,) if env else BROWSERS
+    for name in names:
+        path = shutil.which(name)
+        if path:
+            return path
+    raise BrowserUnavailableError(
+        f"no Chromium found on PATH (tried {', '.join(names)}); install it with "
+        "`apt-get install -y chromium` or set DUALARM_CHROMIUM"
+    )
+
+
+_STATE = """() => {
+  const plots = {};
+  for (const el of document.querySelectorAll("div.plot")) {
+    plots[el.id] = {
+      title: el.dataset.title || "",
+      drawn: el.dataset.drawn === "1" && !!el.querySelector(".main-svg"),
+      traces: (el.data || []).length,
+      axes: Array.from(el.querySelectorAll(".infolayer text")).filter(
+        e => /^[xy][0-9]*title$/.test(e.getAttribute("class") || "")).map(e => e.textContent),
+    };
+  }
+  const cells = Array.from(document.querySelectorAll("td[data-key]")).map(td => ({
+    key: td.dataset.key, fmt: td.dataset.fmt || "", text: td.textContent}));
+  const images = Array.from(document.images).map(im => ({
+    src: im.getAttribute("src"), width: im.naturalWidth, complete: im.complete}));
+  return {plots, cells, images};
+}"""
+
+
+_FIRST_VIEW = """() => typeof Plotly !== "undefined" && Array.from(
+  document.querySelectorAll("div.plot")).every(
+    el => el.dataset.drawn === "1" || el.getBoundingClientRect().top > window.innerHeight)"""
+_ALL_DRAWN = """() => Array.from(document.querySelectorAll("div.plot")).every(
+  el => el.dataset.drawn === "1")"""
+
+
+def view_page(
+    page: PathLike,
+    screenshot: PathLike | None = None,
+    *,
+    timeout: float = 30.0,
+    width: int = 1280,
+    height: int = 900,
+) -> PageView:
+    """Load ``page`` (a file) in headless Chromium without network access, wait until the
+    plots in the window (``width`` x ``height`` pixels) are drawn, then draw the others and
+    wait for them (or ``timeout``); return what it showed. ``screenshot``: a PNG of the
+    whole page. Raises BrowserUnavailableError when no browser can be started."""
+    exe = find_browser()
+    from playwright.sync_api import Error, sync_playwright
+
+    url = Path(page).resolve().as_uri()
+    errors: list[str] = []
+    try:
+        pw = sync_playwright().start()
+    except Error as exc:
+        raise BrowserUnavailableError(f"playwright cannot start: {exc}") from None
+    try:
+        try:
+            browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox"])
+        except Error as exc:
+            raise BrowserUnavailableError(f"{exe} does not start headless: {exc}") from None
+        ctx = browser.new_context(viewport={"width": width, "height": height}, offline=True)
+        tab = ctx.new_page()
+        tab.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        tab.on("pageerror", lambda e: errors.append(f"uncaught: {e}"))
+        tab.on("requestfailed", lambda r: errors.append(f"request failed: {r.url}"))
+        t0 = time.perf_counter()
+        tab.goto(url, wait_until="load", timeout=timeout * 1000)
+        tab.wait_for_function(_FIRST_VIEW, timeout=timeout * 1000)
+        load = time.perf_counter() - t0
+        tab.evaluate("() => window.drawAll && window.drawAll()")
+        tab.wait_for_function(_ALL_DRAWN, timeout=timeout * 1000)
+        every = time.perf_counter() - t0
+        state = tab.evaluate(_STATE)
+        shot = None
+        if screenshot is not None:
+            shot = Path(screenshot)
+            tab.screenshot(path=str(shot), full_page=True)
+        browser.close()
+    finally:
+        pw.stop()
+    return PageView(
+        errors,
+        state["plots"],
+        state["cells"],
+        load,
+        shot,
+        state["images"],
+        all_drawn=every,
+    )
