@@ -63,20 +63,25 @@ class Column:
 
 
 def lookup(data: Any, path: str) -> Any:
-    """The value at dotted ``path`` in nested dicts and lists (indices as numbers); None where
-    a part is missing."""
-    node = data
-    for part in path.split("."):
-        if isinstance(node, Mapping):
-            node = node.get(part)
-        elif isinstance(node, Sequence) and not isinstance(node, str) and part.isdigit():
-            i = int(part)
-            node = node[i] if i < len(node) else None
-        else:
-            return None
-        if node is None:
-            return None
-    return node
+    """The value at dotted ``path`` in nested dicts and lists (indices as numbers); a key that
+    holds dots itself (a sweep's axis ``object.mass``) is matched whole. None where a part is
+    missing."""
+    return _lookup(data, path.split(".")) if path else data
+
+
+def _lookup(node: Any, parts: list[str]) -> Any:
+    if not parts or node is None:
+        return node
+    if isinstance(node, Mapping):
+        for n in range(len(parts), 0, -1):
+            key = ".".join(parts[:n])
+            if key in node:
+                return _lookup(node[key], parts[n:])
+        return None
+    if isinstance(node, Sequence) and not isinstance(node, str) and parts[0].isdigit():
+        i = int(parts[0])
+        return _lookup(node[i], parts[1:]) if i < len(node) else None
+    return None
 
 
 def binding_text(b: Mapping[str, Any]) -> str:
@@ -92,7 +97,8 @@ def _cell(value: Any, col: Column, key: str) -> str:
         return "<td>-</td>"
     if col.fmt == "binding":
         return f'<td data-key="{html.escape(key)}">{html.escape(binding_text(value))}</td>'
-    if col.fmt == "s" or isinstance(value, str | bool):
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    if col.fmt == "s" or not number:
         return f"<td>{html.escape(str(value))}</td>"
     text = format(value, col.fmt)
     return (

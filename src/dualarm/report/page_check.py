@@ -31,7 +31,7 @@ class BrowserUnavailableError(RuntimeError):
 @dataclass(frozen=True)
 class PageView:
     """What the browser showed: ``errors`` (console errors and uncaught exceptions),
-    ``plots`` (id -> {"title", "drawn", "traces", "axes"}), ``cells`` (the table cells with a
+    ``plots`` (id -> {"title", "drawn", "traces": the curves' names, "axes": the axis titles}), ``cells`` (the table cells with a
     data-key: key, fmt, text), ``load_time`` (navigation start to every plot drawn) and the
     screenshot's path."""
 
@@ -71,7 +71,7 @@ _STATE = """() => {
     plots[el.id] = {
       title: el.dataset.title || "",
       drawn: el.dataset.drawn === "1" && !!el.querySelector(".main-svg"),
-      traces: (el.data || []).length,
+      traces: (el.data || []).map(t => t.name || ""),
       axes: Array.from(el.querySelectorAll(".infolayer text")).filter(
         e => /^[xy][0-9]*title$/.test(e.getAttribute("class") || "")).map(e => e.textContent),
     };

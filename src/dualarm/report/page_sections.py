@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from dualarm.report.export import PathLike, ensure_dir, write_json_atomic
 from dualarm.report.page import Column, Page
-from dualarm.report.page_charts import convergence_chart
+from dualarm.report.page_charts import convergence_chart, sweep_charts
 from dualarm.report.page_figures import joint_figures, object_figure
 
 if TYPE_CHECKING:
@@ -29,6 +29,7 @@ __all__ = [
     "monte_carlo_page",
     "motion_label",
     "plan_page",
+    "sweep_page",
     "write_page",
 ]
 
@@ -143,4 +144,34 @@ def monte_carlo_page(summary: Mapping[str, Any], charts: Sequence[go.Figure]) ->
     page.heading("Torque envelope and margins")
     for c in charts:
         page.plot(c)
+    return page
+
+
+def sweep_page(
+    summary: Mapping[str, Any], axes: Sequence[str], kinds: Sequence[str], title: str
+) -> Page:
+    """The page of ``dualarm sweep``: T_f over the axes (heat maps or lines) and the table of
+    ``summary["rows"]`` (the rows of results.csv)."""
+    rows = summary["rows"]
+    page = Page(
+        f"dualarm sweep: {title}",
+        intro="Numbers as in summary.json (and results.csv) beside this page.",
+    )
+    page.heading("Minimum time over the axes")
+    for fig in sweep_charts(rows, axes, kinds, title):
+        page.plot(fig)
+    cols = [
+        Column("case", "case", "d"),
+        *(Column(a, a, "g") for a in axes),
+        Column("trajectory", "trajectory"),
+        Column("T_f [s]", "duration", ".6f"),
+        Column("status", "status"),
+        Column("evaluations", "evaluations", "d"),
+        Column("wall [s]", "wall_time", ".2f"),
+        Column("reason", "reason"),
+    ]
+    page.heading("Results")
+    page.table(
+        "One row per case and trajectory", cols, rows, [f"rows.{i}" for i in range(len(rows))]
+    )
     return page

@@ -35,6 +35,8 @@ from typing import Any
 
 from dualarm.errors import DualArmError
 from dualarm.model import DualArmSystem
+from dualarm.report.export import jsonable
+from dualarm.report.page_sections import sweep_page, write_page
 from dualarm.report.sweep_figures import sweep_figures
 from dualarm.study.sweep.cases import Case, Row, invalid_rows, one_line, resolve_cases, run_case
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec, load_sweep_spec, parse_sweep_spec
@@ -339,9 +341,19 @@ def _as_spec(spec: SweepSpec | str | Path | Mapping[str, Any]) -> SweepSpec:
 
 
 def _figures(spec: SweepSpec, rows: list[dict[str, Any]], out: Path) -> list[Path]:
-    return [
+    """The PNGs into ``out`` (figures/), then summary.json and the page beside the table."""
+    files = [
         Path(p)
         for p in sweep_figures(
             rows, spec.columns, spec.plan.trajectories, out, system=DualArmSystem(spec.scenario)
         )
     ]
+    summary = jsonable(
+        {"axes": list(spec.columns), "trajectories": list(spec.plan.trajectories), "rows": rows}
+    )
+    plan = spec.plan
+    title = (
+        f"{spec.scenario.name}, {', '.join(plan.trajectories)}, {plan.method} ({plan.loop} loop)"
+    )
+    page = sweep_page(summary, spec.columns, spec.plan.trajectories, title)
+    return files + write_page(page, out.parent, summary)
