@@ -11,6 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm.cli import app
+from dualarm.report.page_check import check_numbers, page_cells
 
 runner = CliRunner()
 FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not None
@@ -97,6 +98,15 @@ def test_reproduce_fastest_kinds_table(tmp_path):
     assert topp["ratio_to_quintic"] < 0.8
     md = (out / "summary.md").read_text()
     assert "fastest kinds" in md and "| paper | topp | lp |" in md
-    for f in ("paper_phase_plane.png", "paper_fastest_torques.png"):
+    for f in ("paper_phase_plane.png", "paper_fastest_torques.png", "paper_fastest.gif"):
         assert (out / f).stat().st_size > 1000
     assert "The fastest motion" in r.stdout
+    # the page: its tables are summary.json's numbers, the GIF and the bundle beside it
+    page = out / "index.html"
+    assert f"report: {page.resolve().as_uri()}" in r.stdout
+    assert check_numbers(page_cells(page), doc) >= 6
+    html = page.read_text()
+    assert 'src="paper_fastest.gif"' in html and "Phase plane" in html
+    assert (out / "plotly.min.js").is_file()
+    manifest = json.loads((out / ".dualarm-run.json").read_text())["files"]
+    assert {"index.html", "plotly.min.js", "paper_fastest.gif"} <= set(manifest)

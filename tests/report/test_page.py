@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import re
-from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
@@ -15,58 +14,16 @@ from typer.testing import CliRunner
 
 from dualarm.cli import app
 from dualarm.report.page import PAGE, PLOTLY_JS, Column, Page, lookup
-from dualarm.report.page_check import BrowserUnavailableError, find_browser, view_page
+from dualarm.report.page_check import (
+    BrowserUnavailableError,
+    check_numbers,
+    find_browser,
+    page_cells,
+    view_page,
+)
 from dualarm.report.page_sections import sweep_page, write_page
 
 MAX_BYTES = 15 * 2**20
-
-
-class _Cells(HTMLParser):
-    """The table cells that carry a data-key: (key, fmt, text)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.cells: list[dict[str, str]] = []
-        self._open: dict[str, str] | None = None
-
-    def handle_starttag(self, tag, attrs):
-        a = dict(attrs)
-        if tag == "td" and "data-key" in a:
-            self._open = {"key": a["data-key"], "fmt": a.get("data-fmt") or "", "text": ""}
-
-    def handle_data(self, data):
-        if self._open is not None:
-            self._open["text"] += data
-
-    def handle_endtag(self, tag):
-        if tag == "td" and self._open is not None:
-            self.cells.append(self._open)
-            self._open = None
-
-
-def page_cells(path: Path) -> list[dict[str, str]]:
-    parser = _Cells()
-    parser.feed(path.read_text(encoding="utf-8"))
-    return parser.cells
-
-
-def check_numbers(cells: list[dict[str, str]], summary: dict) -> int:
-    """Every number cell equals its summary.json value as printed, and to its shown digits;
-    returns how many were checked."""
-    n = 0
-    for c in cells:
-        value = lookup(summary, c["key"])
-        assert value is not None, f"{c['key']} is not in summary.json"
-        if not c["fmt"]:  # a binding constraint: its time is the JSON's
-            assert f"{value['time']:.3f} s" in c["text"], c
-            continue
-        assert c["text"] == format(value, c["fmt"]), c
-        shown = float(c["text"].rstrip("%").replace("+", ""))
-        scale = 100.0 if c["fmt"].endswith("%") else 1.0
-        digits = len(c["text"].rstrip("%").partition(".")[2])
-        assert abs(shown - scale * value) <= 0.5 * 10.0**-digits * (1 + 1e-9) + 1e-12 * abs(shown)
-        n += 1
-    return n
 
 
 def test_lookup_and_cells(tmp_path):

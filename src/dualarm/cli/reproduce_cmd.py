@@ -47,7 +47,9 @@ def reproduce(
             "--out",
             "-o",
             help="Output directory: new, empty, or one an earlier reproduce wrote (its files "
-            "are replaced); two runs into one directory at once are refused.",
+            "are replaced); two runs into one directory at once are refused. DIR/index.html "
+            "is the study on one page (tables, interactive plots; works offline with "
+            "DIR/plotly.min.js beside it); its file:// address is printed.",
         ),
     ] = Path("out"),
     seed: Annotated[
@@ -113,10 +115,13 @@ def reproduce(
         print_table(fast_table(fast))
     if robust_cases:
         print_table(robust_table(robust_cases))
+    from dualarm.report.page import PAGE, file_uri
+
     say(
         f"wrote {len(files)} files into {out}/ (summary.json, summary.md, polynomials.txt, "
-        f"figures) in {meta['wall_time']:.1f} s"
+        f"figures, index.html) in {meta['wall_time']:.1f} s"
     )
+    say(f"report: {file_uri(out / PAGE)}")
 
 
 def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:

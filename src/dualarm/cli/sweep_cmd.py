@@ -55,8 +55,10 @@ def sweep(
 
     Writes OUT/results.parquet and OUT/results.csv (columns: case, one per axis, trajectory,
     duration, feasible, status, reason, binding_kind, binding_arm, binding_joint,
-    evaluations, wall_time, then extras), OUT/parts/ (one file per finished chunk of cases)
-    and OUT/figures/ (T_f heat maps over two axes, lines over one). Rerunning with the same
+    evaluations, wall_time, then extras), OUT/parts/ (one file per finished chunk of cases),
+    OUT/figures/ (T_f heat maps over two axes, lines over one), and OUT/index.html: the maps
+    and the table on one page (works offline with OUT/plotly.min.js; numbers as in
+    OUT/summary.json; its file:// address is printed). Rerunning with the same
     --out skips the finished cases: an interrupted sweep resumes where it stopped.
     """
     from dualarm.errors import DualArmError
@@ -83,6 +85,9 @@ def sweep(
         f"{res.reused} reused, in {res.wall_time:.1f} s on {res.workers or 0} workers"
     )
     typer.echo(f"wrote {', '.join(res.files)}")
+    page = out / "index.html"
+    if any(Path(f).name == page.name for f in res.files):
+        typer.echo(f"report: {page.resolve().as_uri()}")
     if res.counts.get("error"):
         typer.echo(
             f"dualarm: {res.counts['error']} rows have status error (see their reason); "

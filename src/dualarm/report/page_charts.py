@@ -20,7 +20,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from dualarm.report.page_figures import titled_layout
-from dualarm.report.robust_figures import KIND_LABELS
+from dualarm.report.robust_figures import KIND_COLORS, KIND_LABELS
 from dualarm.report.sweep_figures import MAX_MAPS, _fmt, _grid, _levels, _numeric, _same
 
 __all__ = ["convergence_chart", "histogram_chart", "phase_chart", "sweep_charts"]
@@ -90,6 +90,11 @@ def convergence_chart(history: Any, title: str, ylabel: str = "score [s]") -> go
     return titled_layout(fig, f"{title} (best {best:.6g} s after {evals} evaluations)", height=420)
 
 
+_HIST_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b")
+"""The histograms' colours (matplotlib's of KIND_COLORS); red is the limit's."""
+assert len(_HIST_COLORS) == len(KIND_COLORS)
+
+
 def histogram_chart(by_kind: np.ndarray, kinds: Sequence[str], title: str) -> go.Figure:
     """One histogram per constraint kind of the samples' smallest margins (M, len(kinds)), the
     limit (margin 0) as a red line."""
@@ -105,6 +110,7 @@ def histogram_chart(by_kind: np.ndarray, kinds: Sequence[str], title: str) -> go
             go.Histogram(
                 x=v,
                 nbinsx=40,
+                marker_color=_HIST_COLORS[i % len(_HIST_COLORS)],
                 name=f"{kind.replace('_', ' ')}: {below} of {m} below 0",
                 hovertemplate="margin %{x}<br>%{y} samples<extra></extra>",
             ),

@@ -12,13 +12,24 @@ from __future__ import annotations
 import os
 import shutil
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
 
 from dualarm.report.export import PathLike
+from dualarm.report.page import lookup
 
-__all__ = ["BROWSERS", "BrowserUnavailableError", "PageView", "find_browser", "view_page"]
+__all__ = [
+    "BROWSERS",
+    "BrowserUnavailableError",
+    "PageView",
+    "check_numbers",
+    "find_browser",
+    "page_cells",
+    "view_page",
+]
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 """Executables tried in order on PATH (``DUALARM_CHROMIUM`` names one instead)."""
@@ -43,6 +54,58 @@ class PageView:
     images: list[dict[str, Any]] = field(default_factory=list)
     all_drawn: float = float("nan")
     """From the start to every plot drawn, those below the window included [s]."""
+
+
+class _Cells(HTMLParser):
+    """The table cells that carry a data-key: (key, fmt, text)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.cells: list[dict[str, str]] = []
+        self._open: dict[str, str] | None = None
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        if tag == "td" and "data-key" in a:
+            self._open = {"key": str(a["data-key"]), "fmt": a.get("data-fmt") or "", "text": ""}
+
+    def handle_data(self, data: str) -> None:
+        if self._open is not None:
+            self._open["text"] += data
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "td" and self._open is not None:
+            self.cells.append(self._open)
+            self._open = None
+
+
+def page_cells(path: PathLike) -> list[dict[str, str]]:
+    """The number cells of a written page (no browser needed): key, fmt, text."""
+    parser = _Cells()
+    parser.feed(Path(path).read_text(encoding="utf-8"))
+    return parser.cells
+
+
+def check_numbers(cells: list[dict[str, str]], summary: Mapping[str, Any]) -> int:
+    """Check that every number cell equals its summary.json value as printed, and to its
+    shown digits (AssertionError naming the cell where not); returns how many were checked."""
+    n = 0
+    for c in cells:
+        value = lookup(summary, c["key"])
+        if value is None:
+            raise AssertionError(f"{c['key']} is not in summary.json: {c}")
+        if not c["fmt"]:  # a binding constraint: its time is the JSON's
+            if f"{value['time']:.3f} s" not in c["text"]:
+                raise AssertionError(f"{c} is not the binding {value}")
+            continue
+        shown = float(c["text"].rstrip("%").replace("+", ""))
+        scale = 100.0 if c["fmt"].endswith("%") else 1.0
+        digits = len(c["text"].rstrip("%").partition(".")[2])
+        tol = 0.5 * 10.0**-digits * (1 + 1e-9) + 1e-12 * abs(shown)
+        if c["text"] != format(value, c["fmt"]) or abs(shown - scale * value) > tol:
+            raise AssertionError(f"{c} shows another number than summary.json's {value!r}")
+        n += 1
+    return n
 
 
 def find_browser() -> str:

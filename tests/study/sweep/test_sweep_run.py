@@ -11,6 +11,7 @@ seconds.
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import signal
 
@@ -22,6 +23,7 @@ from typer.testing import CliRunner
 from dualarm.cli import app
 from dualarm.errors import DualArmError
 from dualarm.plan import optimize
+from dualarm.report.page_check import check_numbers, page_cells
 from dualarm.study.sweep.cases import resolve_cases, run_case
 from dualarm.study.sweep.run import sweep
 from dualarm.study.sweep.spec import parse_sweep_spec
@@ -99,6 +101,9 @@ def test_sweep_equals_direct_optimize_case_by_case(client, paper, tmp_path):
     assert [r["duration"] for r in csv] == [r["duration"] for r in res.rows]
     assert [r["status"] for r in csv] == [r["status"] for r in res.rows]
     assert (tmp_path / "figures" / "sweep_map.png").is_file()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["rows"] == json.loads(json.dumps(list(res.rows)))
+    assert check_numbers(page_cells(tmp_path / "index.html"), summary) >= len(res.rows)
 
 
 def test_a_closed_loop_bisection_sweep_equals_optimize(client, paper):
