@@ -40,7 +40,10 @@ def test_plots_carry_scenario_kind_and_method(tmp_path):
     r = runner.invoke(app, ["optimize", "-t", "cubic", "-m", "exact", "--plots", str(tmp_path)])
     assert r.exit_code == 0, r.output
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names and all(n.startswith("paper_cubic_exact_") for n in names), names
+    figures = [n for n in names if n.endswith(".png")]
+    assert figures and all(n.startswith("paper_cubic_exact_") for n in figures), names
+    # besides the figures: the page of the run (DESIGN §15), the same names for every run
+    assert set(names) - set(figures) == {"summary.json", "index.html", "plotly.min.js"}
     assert "1 evaluation," in r.stdout  # before: "1 evaluations"
 
 

@@ -66,7 +66,15 @@ def simulate(
     csv_path: Annotated[
         Path | None, typer.Option("--csv", help="Write every sample as CSV.")
     ] = None,
-    plots: Annotated[Path | None, typer.Option("--plots", help="Write figures into DIR.")] = None,
+    plots: Annotated[
+        Path | None,
+        typer.Option(
+            "--plots",
+            help="Write figures into DIR, and DIR/index.html: one page with the run's table "
+            "and interactive plots, works offline (plotly.min.js beside it), numbers as in "
+            "DIR/summary.json (the --json summary); its file:// address is printed.",
+        ),
+    ] = None,
     seed: Annotated[
         int, typer.Option("--seed", min=0, help="Seed of the spline's CMA-ES (an integer >= 0).")
     ] = 0,
@@ -145,7 +153,9 @@ def _report(
             + (pulls if min(f1, f2) < 0 else "")
         )
     if figures:
-        say(f"  figures: {', '.join(Path(f).name for f in figures)} in {plots}")
+        pngs = [f for f in figures if str(f).endswith(".png")]
+        say(f"  figures: {', '.join(Path(f).name for f in pngs)} in {plots}")
+        say(f"  report: {Path(figures[-2]).resolve().as_uri()}")
     if export:
         say(f"  plan: {export}")
 
@@ -229,11 +239,29 @@ def _write_files(
         write_plan_csv(export, robot_plan(loop, ro.trajectory, rate))
 
 
-def _figures(sc: Any, ro: Any, plots: Path | None, b: Any) -> list[str]:
-    """The rollout's figures in ``plots``, named after the scenario and the reference kind."""
+def _figures(sc: Any, ro: Any, plots: Path | None, b: Any) -> list[Any]:
+    """The rollout's figures in ``plots``, named after the scenario and the reference kind,
+    then its page: summary.json (as --json), index.html, plotly.min.js."""
     if not plots:
         return []
+    from dualarm.report.export import jsonable
     from dualarm.report.figures import rollout_figures
+    from dualarm.report.page_sections import rollout_page, write_page
+    from dualarm.report.summary import rollout_summary
 
     tag = file_tag(sc.name, ro.trajectory.kind)
-    return rollout_figures(ro, str(plots), prefix=tag, binding=b.to_dict() if b else None)
+    binding = b.to_dict() if b else None
+    files: list[Any] = rollout_figures(ro, str(plots), prefix=tag, binding=binding)
+    m = ro.margins
+    summary = jsonable(
+        rollout_summary(
+            ro,
+            sc.name,
+            ro.trajectory.kind,
+            ro.trajectory.duration,
+            feasible=ro.feasible,
+            margins=m.by_kind,
+            binding=binding,
+        )
+    )
+    return files + write_page(rollout_page(summary, ro), plots, summary)

@@ -29,6 +29,7 @@ __all__ = [
     "monte_carlo_page",
     "motion_label",
     "plan_page",
+    "rollout_page",
     "sweep_page",
     "write_page",
 ]
@@ -131,6 +132,35 @@ def plan_page(
         page.heading("Robustness over sampled plants")
         for c in charts:
             page.plot(c)
+    return page
+
+
+ROLLOUT_COLUMNS = (
+    Column("scenario", "scenario"),
+    Column("trajectory", "trajectory"),
+    Column("T_f [s]", "duration", ".6g"),
+    Column("feasible", "feasible"),
+    Column("status", "status"),
+    Column("joint angle margin [rad]", "margins.joint_angle", ".5f"),
+    Column("velocity margin", "margins.joint_velocity", ".5f"),
+    Column("torque margin", "margins.torque", ".5f"),
+    Column("binding", "binding", "binding"),
+)
+"""A simulated run (the JSON of ``simulate --json``)."""
+
+
+def rollout_page(summary: Mapping[str, Any], rollout: Rollout) -> Page:
+    """The page of ``simulate --plots``: the run's verdict and margins, its motion."""
+    label = motion_label(
+        summary["scenario"], summary["trajectory"], "given T_f", summary["duration"]
+    )
+    page = Page(f"dualarm simulate: {label}", intro="Numbers as in summary.json beside this page.")
+    page.heading("The run")
+    page.table(
+        "Verdict and smallest margins of eq. 19 (closed loop)", ROLLOUT_COLUMNS, [summary], [""]
+    )
+    page.heading("Motion against the limits")
+    add_motion(page, rollout, label, summary.get("binding"))
     return page
 
 
