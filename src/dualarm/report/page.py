@@ -170,7 +170,7 @@ class Page:
         return (
             '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f"<title>{html.escape(self.title)}</title><style>{_CSS}</style>"
-            f'<script src="{PLOTLY_JS}"></script></head><body>'
+            f'<script defer src="{PLOTLY_JS}"></script></head><body>'
             f"<h1>{html.escape(self.title)}</h1>{intro}<nav>{nav}</nav>"
             + "\n".join(self.blocks)
             + f"<script>\nconst FIGURES = [\n{data}\n];\n{_DRAW}</script></body></html>\n"
@@ -202,10 +202,17 @@ function draw(id) {
     .then(() => { el.dataset.drawn = "1"; });
 }
 window.drawAll = () => Promise.all(Array.from(PENDING.keys()).map(draw));
-const seen = new IntersectionObserver((entries) => {
-  for (const e of entries) if (e.isIntersecting) { seen.unobserve(e.target); draw(e.target.id); }
-}, {rootMargin: "400px"});
-for (const [id] of FIGURES) seen.observe(document.getElementById(id));
+// plotly.min.js is deferred (the tables show while it loads): start when the page is parsed
+document.addEventListener("DOMContentLoaded", () => {
+  if (typeof Plotly === "undefined") {
+    console.error("plotly.min.js did not load: keep it beside index.html");
+    return;
+  }
+  const seen = new IntersectionObserver((entries) => {
+    for (const e of entries) if (e.isIntersecting) { seen.unobserve(e.target); draw(e.target.id); }
+  }, {rootMargin: "400px"});
+  for (const [id] of FIGURES) seen.observe(document.getElementById(id));
+});
 window.addEventListener("beforeprint", () => window.drawAll());
 """
 

@@ -54,6 +54,8 @@ class PageView:
     images: list[dict[str, Any]] = field(default_factory=list)
     all_drawn: float = float("nan")
     """From the start to every plot drawn, those below the window included [s]."""
+    first_paint: float = float("nan")
+    """The page's first contentful paint (its title and tables) [s], by its own clock."""
 
 
 class _Cells(HTMLParser):
@@ -143,11 +145,12 @@ _STATE = """() => {
     key: td.dataset.key, fmt: td.dataset.fmt || "", text: td.textContent}));
   const images = Array.from(document.images).map(im => ({
     src: im.getAttribute("src"), width: im.naturalWidth, complete: im.complete}));
-  return {plots, cells, images};
+  const paint = performance.getEntriesByName("first-contentful-paint")[0];
+  return {plots, cells, images, paint_ms: paint ? paint.startTime : NaN};
 }"""
 
 
-_FIRST_VIEW = """() => typeof Plotly !== "undefined" && Array.from(
+_FIRST_VIEW = """() => document.readyState === "complete" && Array.from(
   document.querySelectorAll("div.plot")).every(
     el => el.dataset.drawn === "1" || el.getBoundingClientRect().top > window.innerHeight)"""
 _ALL_DRAWN = """() => Array.from(document.querySelectorAll("div.plot")).every(
@@ -187,11 +190,9 @@ def view_page(
         tab.on("requestfailed", lambda r: errors.append(f"request failed: {r.url}"))
         t0 = time.perf_counter()
         tab.goto(url, wait_until="load", timeout=timeout * 1000)
-        tab.wait_for_function(_FIRST_VIEW, timeout=timeout * 1000)
-        load = time.perf_counter() - t0
+        load = _wait(tab, _FIRST_VIEW, timeout, t0, errors, "the plots in the window")
         tab.evaluate("() => window.drawAll && window.drawAll()")
-        tab.wait_for_function(_ALL_DRAWN, timeout=timeout * 1000)
-        every = time.perf_counter() - t0
+        every = _wait(tab, _ALL_DRAWN, timeout, t0, errors, "every plot")
         state = tab.evaluate(_STATE)
         shot = None
         if screenshot is not None:
@@ -208,4 +209,20 @@ def view_page(
         shot,
         state["images"],
         all_drawn=every,
+        first_paint=state["paint_ms"] / 1000.0,
     )
+
+
+def _wait(
+    tab: Any, condition: str, timeout: float, t0: float, errors: list[str], what: str
+) -> float:
+    """Seconds from ``t0`` until ``condition`` holds; NaN and an entry in ``errors`` when it
+    does not within ``timeout``."""
+    from playwright.sync_api import TimeoutError as Timeout
+
+    try:
+        tab.wait_for_function(condition, timeout=timeout * 1000)
+    except Timeout:
+        errors.append(f"{what} not drawn within {timeout:g} s")
+        return float("nan")
+    return time.perf_counter() - t0
