@@ -42,7 +42,7 @@ def test_lookup_and_cells(tmp_path):
     assert check_numbers(cells, json.loads((tmp_path / "summary.json").read_text())) == 2
     # no network at view time: the only script is the bundle beside the page
     html = (tmp_path / PAGE).read_text()
-    assert re.findall(r'<script src="([^"]+)"', html) == [PLOTLY_JS]
+    assert re.findall(r'<script[^>]* src="([^"]+)"', html) == [PLOTLY_JS]
     assert "http://" not in html.replace("http://www.w3.org", "")
 
 
