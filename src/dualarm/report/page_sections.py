@@ -88,13 +88,15 @@ def add_motion(
         page.plot(fig)
 
 
-def add_gifs(page: Page, out_dir: PathLike) -> None:
-    """Every GIF in ``out_dir`` (the animations), shown as it is."""
+def add_gifs(page: Page, out_dir: PathLike, captions: Mapping[str, str] | None = None) -> None:
+    """Every GIF in ``out_dir`` (the animations), shown as it is; ``captions``: file name ->
+    what it shows (scenario, kind, method, T_f)."""
     gifs = sorted(Path(out_dir).glob("*.gif"))
     if gifs:
         page.heading("Animation")
         for g in gifs:
-            page.image(g.name, f"{g.name}: both arms carrying the object")
+            what = (captions or {}).get(g.name, "both arms carrying the object")
+            page.image(g.name, f"{g.name}: {what}")
 
 
 def write_page(page: Page, out_dir: PathLike, summary: Mapping[str, Any]) -> list[Path]:

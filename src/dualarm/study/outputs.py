@@ -167,6 +167,14 @@ def _fast_figures(c: FastCase, out: Path) -> list[Path]:
     return paths
 
 
+def _gif_caption(c: FastCase) -> str:
+    r = c.results[c.fastest]
+    return (
+        f"{c.scenario.name}: the fastest verified motion, {c.fastest}, {r.method}, "
+        f"T_f = {r.duration:.5g} s (both arms carrying the object)"
+    )
+
+
 def write_study(
     cases: list[StudyCase],
     out_dir: str | Path,
@@ -210,7 +218,7 @@ def write_study(
         doc["robust"] = [r.summary() for r in robust]
     written.append(write_json_atomic(out / "summary.json", doc))
     page = study_page(jsonable(doc), cases, fast, charts)
-    add_gifs(page, out)
+    add_gifs(page, out, {f"{f.scenario.name}_fastest.gif": _gif_caption(f) for f in fast})
     written += page.write(out)
     return written
 
