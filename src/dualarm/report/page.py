@@ -7,7 +7,8 @@ Tables are plain HTML built from the run's summary dict (the data of ``summary.j
 number cell carries ``data-key`` (its dotted path in that dict, list indices as numbers) and
 ``data-fmt`` (the Python format spec that printed it), so a test can check every number
 shown against the file. Nothing here simulates; the figures come from
-:mod:`dualarm.report.page_figures` and :mod:`dualarm.report.page_charts`.
+:mod:`dualarm.report.page_figures` and :mod:`dualarm.report.page_charts`. Units are those of
+the summary (SI: s, rad, N m), named in each column's label.
 """
 
 from __future__ import annotations
