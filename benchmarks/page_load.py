@@ -5,8 +5,10 @@ drawn and numbers against summary.json (README, "The report"; goals: <= 2 s, <= 
 
 DIR is a folder a run wrote (``dualarm reproduce --out DIR``). The load time is from the start
 of loading to every plot in a 1280 x 900 window drawn (what a person waits for), the median of
-``--runs`` fresh browser tabs; ``all drawn`` also draws the plots below the window. Sizes in
-MB (2**20 bytes), times in s. Prints one JSON object.
+``--runs`` fresh browser tabs; ``all drawn`` also draws the plots below the window;
+``bundle alone`` is the load time of an empty page with plotly.min.js only, measured
+interleaved with the page's runs (on a shared machine most of the load time is the bundle's).
+Sizes in MB (2**20 bytes), times in s. Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -16,10 +18,13 @@ import json
 import re
 import statistics
 import sys
+import tempfile
 from pathlib import Path
 
-from dualarm.report.page import PAGE
+from dualarm.report.page import PAGE, PLOTLY_JS
 from dualarm.report.page_check import check_numbers, page_cells, view_page
+
+_EMPTY = '<!DOCTYPE html><html><head><script defer src="{js}"></script></head><body></body></html>'
 
 
 def measure(out: Path, runs: int, screenshot: Path | None) -> dict[str, object]:
@@ -29,7 +34,13 @@ def measure(out: Path, runs: int, screenshot: Path | None) -> dict[str, object]:
     sizes = {name: (out / name).stat().st_size for name in beside | {PAGE}}
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     checked = check_numbers(page_cells(page), summary)
-    views = [view_page(page, screenshot if i == 0 else None) for i in range(runs)]
+    views, bundle = [], []
+    with tempfile.TemporaryDirectory() as tmp:  # the same machine's cost of the bundle alone
+        empty = Path(tmp) / PAGE
+        empty.write_text(_EMPTY.format(js=(out / PLOTLY_JS).resolve().as_uri()), "utf-8")
+        for i in range(runs):  # interleaved: the load of a shared machine hits both alike
+            views.append(view_page(page, screenshot if i == 0 else None))
+            bundle.append(view_page(empty).load_time)
     v = views[0]
     return {
         "page_mb": sizes[PAGE] / 2**20,
@@ -39,7 +50,9 @@ def measure(out: Path, runs: int, screenshot: Path | None) -> dict[str, object]:
         "plots_drawn": sum(p["drawn"] for p in v.plots.values()),
         "console_errors": v.errors,
         "numbers_checked": checked,
+        "first_paint_s": statistics.median(x.first_paint for x in views),
         "load_s": statistics.median(x.load_time for x in views),
+        "bundle_alone_s": statistics.median(bundle),
         "all_drawn_s": statistics.median(x.all_drawn for x in views),
         "load_s_runs": [round(x.load_time, 3) for x in views],
     }
