@@ -48,6 +48,8 @@ class DistributionCase:
         out: dict[str, Any] = {"scenario": self.scenario.name, "distributions": {}}
         for d, kinds in self.results.items():
             out["distributions"][d] = {
+                "scenario": self.scenario.name,
+                "load_distribution": d,
                 "straight_path_bound": self.bounds[d],
                 "kinds": {k: r.to_dict() for k, r in kinds.items()},
             }
