@@ -140,7 +140,12 @@ def optimize(
         from dualarm.plan.tradeoff.weighted import BUDGET, weighted_time_jerk
 
         assert weight is not None
+        import dataclasses
+
+        from dualarm.plan.noise_note import noise_notes
+
         res = weighted_time_jerk(sc, weight, seed=seed, budget=budget or BUDGET)
+        res = dataclasses.replace(res, notes=res.notes + noise_notes(sc, res.loop, False))
     else:
         res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
     for n in res.notes:

@@ -14,6 +14,7 @@ import numpy as np
 from dualarm.errors import DualArmError
 from dualarm.plan.kinds.cubic_quintic import METHODS, ga_options
 from dualarm.plan.kinds.registry import Kind, get_kind
+from dualarm.plan.noise_note import noise_notes
 from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet, require_uncertainty
 from dualarm.plan.search.search_preflight import check_seed
@@ -101,6 +102,7 @@ def optimize(
     )
     return dataclasses.replace(
         result,
+        notes=result.notes + noise_notes(sc, result.loop, robust),
         load_distribution=sc.controller.load_distribution,
         measures=answer_measures(sc, result, closed_loop),
     )
