@@ -232,23 +232,28 @@ def _run_with_progress(
     options: Any,
     robust: bool = False,
 ) -> Any:
-    """The search, with a transient progress bar on stderr for the searches that report
-    generations (GA, CMA-ES) or rounds (bisection; not the robust one, which bisects the
-    brackets of its rounds)."""
-    from dualarm.cli.progress import search_progress
+    """The search, with transient progress on stderr (a terminal only): GA generations,
+    CMA-ES evaluations out of the budget, bisection rounds (not the robust one, which bisects
+    the brackets of its rounds), and the steps the planners tell of (robust rounds, plants,
+    validation, closed-loop verification of topp, spline and free)."""
+    from dualarm.cli.progress import search_progress, spinner
     from dualarm.plan.kinds.registry import get_kind
+    from dualarm.plan.kinds.spline import BUDGET
     from dualarm.plan.optimize import optimize as run_opt
     from dualarm.plan.search.duration_search import bisect_rounds
 
     label = method or get_kind(trajectory).default_method
-    if label in ("ga", "cmaes"):
-        total = sc.optimizer.max_generations + 1 if label == "ga" else None
-        unit = "generations"
+    if label == "ga":
+        total, unit = sc.optimizer.max_generations + 1, "generations"
+    elif label == "cmaes":
+        total, unit = (options or {}).get("budget", BUDGET), "evaluations"
     elif label == "bisect" and not robust:
         lo, hi = sc.optimizer.duration_bounds
         total, unit = bisect_rounds(lo, hi, 1e-6), "rounds"
     else:
-        return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
+        text = f"{label} {sc.name} {trajectory}{' robust' if robust else ''}"
+        with spinner(text):
+            return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
     with search_progress(f"{label} {sc.name} {trajectory}", unit, total) as cb:
         return run_opt(
             sc, trajectory, method, loop, seed, callback=cb, options=options, robust=robust

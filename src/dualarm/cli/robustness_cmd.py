@@ -82,6 +82,7 @@ def robustness(
 
     import numpy as np
 
+    from dualarm.cli.progress import spinner, work_progress
     from dualarm.errors import DualArmError
     from dualarm.plan.optimize import reference_for
     from dualarm.plan.robust.montecarlo import monte_carlo
@@ -118,10 +119,14 @@ def robustness(
     if duration is not None:
         if not (np.isfinite(duration) and duration > 0):
             raise DualArmError(f"--duration must be a finite number > 0 s, got {duration:g}")
-        tr = reference_for(sc, trajectory, duration)
+        with spinner(f"{sc.name} {trajectory}: the reference lasting {duration:g} s"):
+            tr = reference_for(sc, trajectory, duration)
     else:
         tr, trajectory = _given_motion(sc, plan, from_json)
-    mc = monte_carlo(sc, tr, samples, kind=trajectory, envelope=plots is not None)
+    with work_progress():
+        mc = monte_carlo(
+            sc, tr, samples, kind=trajectory, envelope=plots is not None, label="plants"
+        )
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
         write_json_atomic(json_path, mc.to_dict())

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 
@@ -59,7 +58,9 @@ def sweep(
     and OUT/figures/ (T_f heat maps over two axes, lines over one). Rerunning with the same
     --out skips the finished cases: an interrupted sweep resumes where it stopped.
     """
+    from dualarm.cli.progress import work_progress
     from dualarm.errors import DualArmError
+    from dualarm.progress import Step
     from dualarm.study.sweep.run import sweep as run_sweep
     from dualarm.study.sweep.spec import load_sweep_spec
 
@@ -75,7 +76,12 @@ def sweep(
             "cores (and each holds its own compiled kernels)"
         )
     parsed = load_sweep_spec(spec)  # a bad spec stops here, before any cluster starts
-    with _ProgressBar() as tell:
+    with work_progress() as display:  # the case checks, then the cases planned
+
+        def tell(done: int, total: int) -> None:
+            if display is not None:
+                display.show(Step("sweep: cases done", done, total))
+
         res = run_sweep(parsed, out=out, workers=workers, scheduler=scheduler, on_progress=tell)
     counts = ", ".join(f"{n} {s}" for s, n in sorted(res.counts.items()))
     typer.echo(
@@ -89,48 +95,3 @@ def sweep(
             "rerun the same command to try them again",
             err=True,
         )
-
-
-class _ProgressBar:
-    """A rich progress bar on stderr (cases done, rate, time left); silent when stderr is not
-    a terminal."""
-
-    def __enter__(self) -> Any:
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.bar = Progress(
-            TextColumn("sweep"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("cases"),
-            TextColumn("{task.fields[rate]}"),
-            TimeElapsedColumn(),
-            TextColumn("elapsed,"),
-            TimeRemainingColumn(),
-            TextColumn("left"),
-            console=Console(stderr=True),
-            transient=True,
-            disable=not sys.stderr.isatty(),
-        )
-        self.bar.__enter__()
-        self.task = None
-        return self.tell
-
-    def tell(self, done: int, total: int) -> None:
-        if self.task is None:
-            self.task = self.bar.add_task("sweep", total=total, completed=done, rate="")
-            return
-        self.bar.update(self.task, completed=done)
-        speed = self.bar.tasks[0].speed
-        self.bar.update(self.task, rate=f"{speed:.2f} cases/s" if speed else "")
-
-    def __exit__(self, *exc: Any) -> None:
-        self.bar.__exit__(*exc)

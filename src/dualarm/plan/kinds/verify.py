@@ -35,6 +35,7 @@ import numpy as np
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.search.duration_problem import Evaluation
 from dualarm.plan.search.duration_search import bisect
+from dualarm.progress import tell
 from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop, Margins
 from dualarm.trajectory.polynomial import Trajectory
@@ -201,7 +202,8 @@ def tighten(
     first = feas.index(True)
     hi = evs[first].duration
     lo = evs[first - 1].duration if first > 0 else 0.5 * hi
-    res = bisect(problem, (lo, hi), tol * T)
+    label = f"{kind}: time stretch on the closed loop, round"
+    res = bisect(problem, (lo, hi), tol * T, callback=lambda r: tell(label, r.round, r.rounds))
     return Tightened(
         problem.trajectory(res.duration),
         res.evaluation,
@@ -276,6 +278,7 @@ def make_executable(
     tr = None
     planned = limits  # the last limits the planner found a motion under
     for it in range(int(iterations) + 1):
+        tell(f"{kind}: closed-loop verification, re-plan", it + 1, int(iterations) + 1)
         try:
             candidate = plan(limits.copy())
         except InfeasibleError:

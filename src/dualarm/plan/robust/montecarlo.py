@@ -147,17 +147,19 @@ def monte_carlo(
     stream: int = VALIDATION,
     envelope: bool = False,
     plants: PlantSet | None = None,
+    label: str = "Monte Carlo",
 ) -> MonteCarloResult:
     """Run ``trajectory`` on ``samples`` plants (default the set's ``validation`` count) of a
     seed stream of the scenario's [uncertainty] set (default the validation stream).
 
     ``plants`` reuses a PlantSet already built; ``envelope`` records the torque range over the
-    samples (every rollout recorded, one at a time). Raises ScenarioError (exit 2) when the
+    samples (every rollout recorded, one at a time); each plant run is told to
+    :mod:`dualarm.progress` under ``label``. Raises ScenarioError (exit 2) when the
     scenario has no [uncertainty] section.
     """
     spec = require_uncertainty(scenario, "a Monte Carlo over the plant")
     pset = plants if plants is not None else PlantSet(scenario, samples, stream=stream)
-    pm = pset.evaluate([trajectory], envelope=envelope)
+    pm = pset.evaluate([trajectory], envelope=envelope, label=label)
     bindings: list[Binding | None] = []
     reasons = []
     for p in range(len(pset)):

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError
+from dualarm.progress import tell
 from dualarm.scenario import Scenario
 from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins
 from dualarm.trajectory.polynomial import Trajectory
@@ -181,12 +182,14 @@ class PlantSet:
         plants: Sequence[int] | None = None,
         stop_on_violation: bool = False,
         envelope: bool = False,
+        label: str = "plants",
     ) -> PlantMargins:
         """Margins of every reference on every plant (all, or the indices ``plants``).
 
         One threaded batch of the references per plant; with ``stop_on_violation`` an
         infeasible rollout stops at its first violation (its margins cover only that far);
-        with ``envelope`` the torques are recorded and their range over the plants kept.
+        with ``envelope`` the torques are recorded and their range over the plants kept. Each
+        plant done is told to :mod:`dualarm.progress` under ``label``.
         """
         trajs = list(trajectories)
         if not trajs:
@@ -211,6 +214,7 @@ class PlantSet:
                 tau = rec["tau"]
                 lo = tau.copy() if lo is None else np.fmin(lo, tau)
                 hi = tau.copy() if hi is None else np.fmax(hi, tau)
+            tell(label, p + 1, P)
         self.rollouts += C * P
         return PlantMargins(idx, margin, value, times, status, self.limits, reasons, lo, hi)
 

@@ -37,6 +37,7 @@ from dualarm.plan.robust.montecarlo import margin_quantiles, monte_carlo
 from dualarm.plan.robust.plants import PlantMargins, PlantSet, require_uncertainty
 from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
 from dualarm.plan.search.duration_search import bisect
+from dualarm.progress import tell
 
 EPSILON_FORMULA = (
     "epsilon = 1 - (1 - confidence)^(1/N): for a scalar decision (T_f) with feasibility monotone "
@@ -224,6 +225,7 @@ def robust_search(
     rounds, history = 0, ()
     while True:
         rounds += 1
+        tell(f"robust search ({n} plants), round", rounds)
         rp.active = sorted(active)
         try:
             ev, _, history, inner_notes = solve(rp, lo, hi)
@@ -359,7 +361,11 @@ def robust_plan(
     validation = None
     if spec.validation > 0:
         mc = monte_carlo(
-            problem.scenario, problem.trajectory(search.duration), spec.validation, kind=rp.kind
+            problem.scenario,
+            problem.trajectory(search.duration),
+            spec.validation,
+            kind=rp.kind,
+            label="validation on fresh plants",
         )
         validation = mc.validation_dict(eps)
         if mc.rate > eps:

@@ -23,6 +23,7 @@ from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.optimize import optimize
 from dualarm.plan.path.path_checks import check_path, is_rest_to_rest
 from dualarm.plan.result import PlanResult
+from dualarm.progress import tell
 from dualarm.scenario import Scenario, dumps_scenario, parse_scenario
 from dualarm.sim import ClosedLoop
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec
@@ -108,7 +109,12 @@ def resolve_case(spec: SweepSpec, index: int, values: tuple[Any, ...]) -> Case:
 
 def resolve_cases(spec: SweepSpec) -> list[Case]:
     """Every case of the spec, in case order."""
-    return [resolve_case(spec, i, vals) for i, vals in enumerate(spec.assignments())]
+    assignments = list(spec.assignments())
+    cases = []
+    for i, vals in enumerate(assignments):
+        cases.append(resolve_case(spec, i, vals))
+        tell("checking the cases", i + 1, len(assignments))
+    return cases
 
 
 def _check_reach(sc: Scenario) -> None:

@@ -50,6 +50,7 @@ from dualarm.plan.path.path_checks import is_rest_to_rest
 from dualarm.plan.path.path_rows import grasp_limits_of
 from dualarm.plan.path.toppra_bound import bound_on_loop
 from dualarm.plan.result import PlanResult, check_options, verified_result
+from dualarm.progress import tell
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
@@ -184,6 +185,7 @@ def topp_plan(
     plans: list[tuple[PhaseProfile, Trajectory, bool]] = []
     U_ok, L_ok = U, L  # the last margins under which the LP found a profile
     for it in range(int(iterations) + 1):
+        tell("topp: closed-loop margins, re-plan", it + 1, int(iterations) + 1)
         sig = 0.0 if it == 0 else float(safety)
         for attempt in range(BACKOFF_STEPS + 1):
             try:
