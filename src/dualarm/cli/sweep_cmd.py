@@ -2,12 +2,37 @@
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from dualarm.cli.common import DebugOpt, app, guarded
+
+
+@contextlib.contextmanager
+def quiet_dask() -> Iterator[None]:
+    """Dask's own log lines and warnings kept off the terminal while a sweep runs: its
+    heartbeat and shutdown tracebacks (a worker lost, Ctrl-C) say nothing the sweep's rows and
+    its one-line errors do not. The workers get the same level through the environment
+    (``DASK_LOGGING__DISTRIBUTED``, unless the user set it)."""
+    import logging
+    import os
+    import warnings
+
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", module="distributed")
+            warnings.filterwarnings("ignore", module="dask")
+            yield
+    finally:
+        logger.setLevel(level)
 
 
 def available_cores() -> int:
@@ -76,7 +101,7 @@ def sweep(
             "cores (and each holds its own compiled kernels)"
         )
     parsed = load_sweep_spec(spec)  # a bad spec stops here, before any cluster starts
-    with work_progress() as display:  # the case checks, then the cases planned
+    with quiet_dask(), work_progress() as display:  # the case checks, then the cases planned
 
         def tell(done: int, total: int) -> None:
             if display is not None:

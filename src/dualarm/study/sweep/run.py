@@ -37,6 +37,7 @@ from dualarm.errors import DualArmError
 from dualarm.model import DualArmSystem
 from dualarm.report.sweep_figures import sweep_figures
 from dualarm.study.sweep.cases import Case, Row, invalid_rows, one_line, resolve_cases, run_case
+from dualarm.study.sweep.outdir import claim_sweep_dir
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec, load_sweep_spec, parse_sweep_spec
 from dualarm.study.sweep.table import (
     CONSOLIDATE_EVERY_S,
@@ -129,11 +130,15 @@ def sweep(
     Raises
     ------
     ScenarioError : the spec itself is bad (exit code 2), before any work
+    OutputError : ``out`` holds another spec's sweep, or files that are not a sweep's (exit
+        code 2; :mod:`dualarm.study.sweep.outdir`)
     """
     t_start = time.perf_counter()
     spec = _as_spec(spec)
     if workers is not None and (workers < 1 or client is not None or scheduler):
         raise DualArmError("workers must be >= 1 and applies to the local cluster only")
+    if out is not None:
+        claim_sweep_dir(out, spec)  # another spec's sweep there: refused before any work
     cases = resolve_cases(spec)
     store = SweepStore(out) if out is not None else None
     run = _Run(spec, cases, store, on_progress)
@@ -310,13 +315,32 @@ def _connect(client: Any, scheduler: str | None, workers: int | None) -> Iterato
             yield cl
         return
     n = workers or os.cpu_count() or 1
-    with (
-        LocalCluster(
+    with _sigint_ignored():  # the workers inherit it: Ctrl-C is the parent's to handle
+        cluster = LocalCluster(
             n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
-        ) as cluster,
-        Client(cluster) as cl,
-    ):
+        )
+    with cluster, Client(cluster) as cl:
         yield cl
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored while the local workers are spawned (an ignored signal stays ignored
+    across exec, and Python then installs no KeyboardInterrupt handler): a Ctrl-C in the
+    terminal reaches every process of its group, and the workers, each with a traceback of
+    its own, would otherwise die before the parent closes the cluster. Outside the main
+    thread (no signal handlers there) nothing changes."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _warm_workers(client: Any, scenario: Any) -> None:
