@@ -11,6 +11,8 @@ from dualarm.cli.common import (
     EXIT_CODES,
     DebugOpt,
     ScenarioOpt,
+    TorqueScaleOpt,
+    VelocityScaleOpt,
     app,
     guarded,
 )
@@ -45,11 +47,21 @@ def bound(
     closed: Annotated[
         bool, typer.Option("--closed/--no-closed", help="Also track it with the controller.")
     ] = True,
+    torque_scale: TorqueScaleOpt = 1.0,
+    velocity_scale: VelocityScaleOpt = 1.0,
     debug: DebugOpt = False,
 ) -> None:
     """Time-optimal bound along the same straight path (toppra: joint torque and velocity
-    limits, inverse dynamics): no time law on this path can be faster."""
+    limits, inverse dynamics): no time law on this path can be faster. With --torque-scale s
+    (--velocity-scale) the bound of the scenario with s x the limits, also run on the closed
+    loop with the full limits (JSON: limits_scale, full_limits)."""
     from dualarm.cli.checks import check_statics
+    from dualarm.plan.limits_scale import (
+        check_scale,
+        full_limits_check,
+        limits_scale_dict,
+        scaled_scenario,
+    )
     from dualarm.plan.path.toppra_bound import closed_loop_check, time_optimal_bound
     from dualarm.report.export import write_json_atomic
     from dualarm.scenario import load_scenario
@@ -61,7 +73,10 @@ def bound(
             f"--grid must be at most {MAX_GRID:,} (the cap), got {grid:,}: toppra holds about "
             f"{GRID_POINT_BYTES / 1024:.3g} kB per grid point, {grid * GRID_POINT_BYTES / 1e9:.3g} GB"
         )
-    sc = load_scenario(scenario)
+    check_scale("--torque-scale", torque_scale)
+    check_scale("--velocity-scale", velocity_scale)
+    full = load_scenario(scenario)
+    sc = scaled_scenario(full, torque_scale, velocity_scale)
     check_statics(sc)
     b = time_optimal_bound(sc, grid_points=grid)
     say(
@@ -77,5 +92,14 @@ def bound(
         chk = closed_loop_check(sc, b)
         say(f"  closed loop tracking it: {closed_loop_text(chk)}")
         d["closed_loop"] = chk
+    if sc is not full:
+        fc = full_limits_check(full, b.reference())
+        say(
+            f"  planned to {torque_scale:g} x the torque and {velocity_scale:g} x the velocity "
+            "limits; closed loop at the full limits: "
+            + ", ".join(f"{k} margin {v:.4g}" for k, v in fc["margins"].items())
+        )
+        d["limits_scale"] = limits_scale_dict(torque_scale, velocity_scale)
+        d["full_limits"] = {k: v for k, v in fc.items() if k != "binding_text"}
     if json_path:
         write_json_atomic(json_path, {"scenario": sc.name, **d})

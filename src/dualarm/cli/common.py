@@ -58,6 +58,23 @@ RateOpt = Annotated[
     float | None,
     typer.Option("--rate", help="Rows per second of --export [Hz] (default 1/dt)."),
 ]
+TorqueScaleOpt = Annotated[
+    float,
+    typer.Option(
+        "--torque-scale",
+        help="Plan to this fraction of the torque limits (0 < s <= 1, e.g. 0.95: a plan with 5 % "
+        "headroom), i.e. for the scenario with s x torque_max; the answer is also run on the "
+        "full limits and the JSON gives limits_scale and full_limits (its margins there).",
+    ),
+]
+VelocityScaleOpt = Annotated[
+    float,
+    typer.Option(
+        "--velocity-scale",
+        help="Plan to this fraction of the joint velocity limits (0 < s <= 1), like "
+        "--torque-scale.",
+    ),
+]
 KindOpt = Annotated[
     str,
     typer.Option(

@@ -15,6 +15,8 @@ from dualarm.cli.common import (
     KindOpt,
     RateOpt,
     ScenarioOpt,
+    TorqueScaleOpt,
+    VelocityScaleOpt,
     app,
     check_kind,
     file_tag,
@@ -102,6 +104,8 @@ def optimize(
     robust: RobustOpt = False,
     objective: ObjectiveOpt = "time",
     weight: WeightOpt = None,
+    torque_scale: TorqueScaleOpt = 1.0,
+    velocity_scale: VelocityScaleOpt = 1.0,
     debug: DebugOpt = False,
 ) -> None:
     """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
@@ -116,10 +120,19 @@ def optimize(
     --method exact, --loop open or a kind without a robust planner is bad input (exit 2) with
     --robust. --objective time+jerk --weight w minimises T_f + w times the joint jerk (spline,
     closed loop): one point of the front of dualarm tradeoff --objective jerk. The JSON's
-    "measures" are the answer's time, energy, losses and jerk on the closed loop."""
+    "measures" are the answer's time, energy, losses and jerk on the closed loop.
+    --torque-scale s (and --velocity-scale) plans for the scenario with s x the limits and
+    reports the answer against both: the JSON adds "limits_scale" and "full_limits" (margins,
+    feasibility and binding constraint on the closed loop with the full limits)."""
     import numpy as np
 
     from dualarm.cli.checks import check_outputs, check_statics
+    from dualarm.plan.limits_scale import (
+        check_scale,
+        full_limits_check,
+        limits_scale_dict,
+        scaled_scenario,
+    )
     from dualarm.report.export import write_json_atomic
     from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
@@ -133,8 +146,11 @@ def optimize(
         raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
     _check_objective(objective, weight, trajectory, robust)
+    check_scale("--torque-scale", torque_scale)
+    check_scale("--velocity-scale", velocity_scale)
     check_outputs(json_path, export, plots=plots)
-    sc = load_scenario(scenario)
+    full = load_scenario(scenario)
+    sc = scaled_scenario(full, torque_scale, velocity_scale)
     check_statics(sc, trajectory)
     if objective == "time+jerk":
         from dualarm.plan.tradeoff.weighted import BUDGET, weighted_time_jerk
@@ -151,9 +167,15 @@ def optimize(
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)
+    doc = res.to_dict()
+    full_check = None
+    if sc is not full:
+        full_check = full_limits_check(full, res.reference)
+        doc["limits_scale"] = limits_scale_dict(torque_scale, velocity_scale)
+        doc["full_limits"] = {k: v for k, v in full_check.items() if k != "binding_text"}
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
-        write_json_atomic(json_path, res.to_dict())
+        write_json_atomic(json_path, doc)
     if export:
         write_plan_csv(export, res.plan(rate))
     if plots:
@@ -178,6 +200,13 @@ def optimize(
         say(
             f"  time+jerk: jerk = {d['jerk']:.6g} rad² s⁻⁵, cost T_f + w jerk = {d['cost']:.6g} "
             f"s (w = {d['weight']:g}); T* = {d['t_star']:.6g} s"
+        )
+    if full_check is not None:
+        say(
+            f"  planned to {torque_scale:g} x the torque and {velocity_scale:g} x the velocity "
+            "limits; at the full limits: "
+            + ", ".join(f"{k} margin {v:.4g}" for k, v in full_check["margins"].items())
+            + f"; binding {full_check['binding_text']}"
         )
     if res.robust is not None:
         _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
