@@ -106,6 +106,14 @@ def reproduce(
     if robust:  # the robust rows: 'uncertain', or the given scenarios with [uncertainty]
         pool = loaded if scenario else [load_scenario("uncertain")]
         uncertain = [sc for sc in pool if sc.uncertainty is not None]
+        without = [sc.name for sc in pool if sc.uncertainty is None]
+        if without:  # said first: the run is long, the missing rows should not surprise
+            say(
+                f"dualarm: note: no robust rows for {', '.join(without)}: "
+                f"{'it has' if len(without) == 1 else 'they have'} no [uncertainty] section "
+                "(try --scenario uncertain)",
+                err=True,
+            )
     with claim_output_dir(out) as target:
         t0 = time.perf_counter()
         with spinner("compiling the simulator (once per installation) ..."):

@@ -127,6 +127,8 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep spec file (ScenarioError naming the file and the key)."""
     p = Path(path)
     src = str(p)
+    if p.is_dir():
+        raise ScenarioError(src, "", "is a directory, not a sweep spec file (TOML)")
     if not p.is_file():
         raise ScenarioError(src, "", "no such sweep spec file")
     try:
