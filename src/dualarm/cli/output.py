@@ -40,12 +40,31 @@ def say(text: Any = "", **kwargs: Any) -> None:
         raise OutputError(f"cannot write to standard output: {reason}") from None
 
 
-def print_table(table: Any, width: int = 200) -> None:
-    """A rich renderable on stdout, with the same error handling as :func:`say`."""
+PIPE_WIDTH = 100
+"""Columns of a table written to a pipe or a file (no terminal to measure)."""
+
+
+def table_width() -> int:
+    """The width tables are laid out to: ``COLUMNS`` when set, else the terminal's width,
+    else :data:`PIPE_WIDTH`; rich then wraps the cells of a table wider than that."""
+    env = os.environ.get("COLUMNS", "")
+    if env.isdigit() and int(env) >= 40:
+        return int(env)
+    try:
+        if sys.stdout.isatty():
+            return max(40, os.get_terminal_size(sys.stdout.fileno()).columns)
+    except (OSError, ValueError, AttributeError):
+        pass
+    return PIPE_WIDTH
+
+
+def print_table(table: Any, width: int | None = None) -> None:
+    """A rich renderable on stdout laid out to ``width`` columns (default
+    :func:`table_width`), with the same error handling as :func:`say`."""
     from rich.console import Console
 
     try:
-        Console(width=width).print(table)
+        Console(width=width or table_width()).print(table)
         sys.stdout.flush()
     except BrokenPipeError:
         raise

@@ -97,7 +97,8 @@ def fast_rows(cases: list[FastCase]) -> list[dict[str, str]]:
 def _table(rows: list[dict[str, str]], title: str) -> Table:
     table = Table(title=title, show_lines=False)
     for col in rows[0]:
-        table.add_column(col, justify="left" if col in ("scenario", "trajectory") else "right")
+        key = col in ("scenario", "trajectory")  # kept whole; the numbers wrap on a narrow console
+        table.add_column(col, justify="left" if key else "right", no_wrap=key)
     for r in rows:
         table.add_row(*r.values())
     return table
