@@ -129,7 +129,15 @@ def _check_reach(sc: Scenario) -> None:
 def invalid_rows(case: Case, plan: PlanSpec) -> list[Row]:
     """The rows of an invalid case: status ``invalid`` and the reason, for every kind."""
     return [
-        Row(key, case.index, kind, plan.method, plan.loop, "invalid", case.reason)
+        Row(
+            key,
+            case.index,
+            kind,
+            plan.method_for(kind),
+            plan.loop_for(kind),
+            "invalid",
+            case.reason,
+        )
         for kind, key in zip(plan.trajectories, case.keys, strict=True)
     ]
 
@@ -170,8 +178,8 @@ def plan_one(sc: Scenario, plan: PlanSpec, kind: str, closed_loop: ClosedLoop) -
     return optimize(
         sc,
         kind,
-        plan.method,
-        plan.loop,
+        plan.method_for(kind),
+        plan.loop_for(kind),
         plan.seed,
         tol=plan.tol,
         closed_loop=closed_loop,
@@ -209,7 +217,16 @@ def _failed(
     if status == "error":
         text = f"{type(exc).__name__}: {text}"
     wall = time.perf_counter() - t0 if t0 else 0.0
-    return Row(key, case.index, kind, plan.method, plan.loop, status, text, wall_time=wall)
+    return Row(
+        key,
+        case.index,
+        kind,
+        plan.method_for(kind),
+        plan.loop_for(kind),
+        status,
+        text,
+        wall_time=wall,
+    )
 
 
 def one_line(exc: BaseException) -> str:

@@ -286,7 +286,7 @@ class _Run:
             why = f"{type(exc).__name__}: {one_line(exc)}"
             plan = self.spec.plan
             rows = [
-                Row(key, c.index, kind, plan.method, plan.loop, "error", why)
+                Row(key, c.index, kind, plan.method_for(kind), plan.loop_for(kind), "error", why)
                 for c in chunk
                 for kind, key in zip(plan.trajectories, c.keys, strict=True)
             ]

@@ -70,16 +70,30 @@ class PlanSpec:
     seed: int = 0
     tol: float = 1e-6
 
+    def method_for(self, kind: str) -> str:
+        """The method planning ``kind``: ``method`` for cubic and quintic, the kind's own for
+        topp (lp), spline (cmaes) and free (ocp)."""
+        if kind in POLYNOMIAL_KINDS:
+            return self.method
+        from dualarm.plan.kinds.registry import get_kind
+
+        return get_kind(kind).default_method
+
+    def loop_for(self, kind: str) -> str:
+        """``loop`` for cubic and quintic; topp, spline and free are always closed-loop."""
+        return self.loop if kind in POLYNOMIAL_KINDS else "closed"
+
     def identity(self, kind: str) -> dict[str, Any]:
         """What decides the answer for one kind (part of a row's resume key): the seed only
-        for the GA, the tolerance only for bisection."""
+        for the GA and CMA-ES, the tolerance only for bisection."""
+        method = self.method_for(kind)
         return {
             "trajectory": kind,
-            "method": self.method,
-            "loop": self.loop,
+            "method": method,
+            "loop": self.loop_for(kind),
             "robust": self.robust,
-            "seed": self.seed if self.method == "ga" else None,
-            "tol": self.tol if self.method == "bisect" else None,
+            "seed": self.seed if method in ("ga", "cmaes") else None,
+            "tol": self.tol if method == "bisect" else None,
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -211,12 +225,12 @@ def _parse_plan(t: dict[str, Any], src: str) -> PlanSpec:
         kinds = [kinds]
     if not isinstance(kinds, list) or not kinds or not all(isinstance(k, str) for k in kinds):
         raise ScenarioError(src, "plan.trajectories", f"expected a list of kinds, got {kinds!r}")
+    from dualarm.plan.kinds.registry import KINDS
+
     for k in kinds:
-        if k not in POLYNOMIAL_KINDS:
+        if k not in KINDS:
             raise ScenarioError(
-                src,
-                "plan.trajectories",
-                f"must be among {', '.join(POLYNOMIAL_KINDS)}, got {k!r}",
+                src, "plan.trajectories", f"must be among {', '.join(KINDS)}, got {k!r}"
             )
     if len(set(kinds)) != len(kinds):
         raise ScenarioError(src, "plan.trajectories", f"a kind appears twice in {kinds}")
