@@ -81,7 +81,9 @@ def sweep(
     duration, feasible, status, reason, binding_kind, binding_arm, binding_joint,
     evaluations, wall_time, then extras), OUT/parts/ (one file per finished chunk of cases)
     and OUT/figures/ (T_f heat maps over two axes, lines over one). Rerunning with the same
-    --out skips the finished cases: an interrupted sweep resumes where it stopped.
+    --out skips the finished cases: an interrupted sweep resumes where it stopped; an --out
+    written by another spec, or holding other files, is refused (exit 2). plan.trajectories
+    takes every kind (topp, spline and free with their own method, closed loop).
     """
     from dualarm.cli.progress import work_progress
     from dualarm.errors import DualArmError
