@@ -15,6 +15,8 @@ from dualarm.cli.common import (
     KindOpt,
     RateOpt,
     ScenarioOpt,
+    TorqueScaleOpt,
+    VelocityScaleOpt,
     app,
     check_kind,
     file_tag,
@@ -104,6 +106,8 @@ def optimize(
     robust: RobustOpt = False,
     objective: ObjectiveOpt = "time",
     weight: WeightOpt = None,
+    torque_scale: TorqueScaleOpt = 1.0,
+    velocity_scale: VelocityScaleOpt = 1.0,
     debug: DebugOpt = False,
 ) -> None:
     """Find the shortest feasible motion time T_f (eq. 18) under the limits of eq. 19; exits 1
@@ -118,10 +122,19 @@ def optimize(
     --method exact, --loop open or a kind without a robust planner is bad input (exit 2) with
     --robust. --objective time+jerk --weight w minimises T_f + w times the joint jerk (spline,
     closed loop): one point of the front of dualarm tradeoff --objective jerk. The JSON's
-    "measures" are the answer's time, energy, losses and jerk on the closed loop."""
+    "measures" are the answer's time, energy, losses and jerk on the closed loop.
+    --torque-scale s (and --velocity-scale) plans for the scenario with s x the limits and
+    reports the answer against both: the JSON adds "limits_scale" and "full_limits" (margins,
+    feasibility and binding constraint on the closed loop with the full limits)."""
     import numpy as np
 
     from dualarm.cli.checks import check_outputs, check_statics
+    from dualarm.plan.limits_scale import (
+        check_scale,
+        full_limits_check,
+        limits_scale_dict,
+        scaled_scenario,
+    )
     from dualarm.report.export import write_json_atomic
     from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
@@ -135,22 +148,36 @@ def optimize(
         raise DualArmError(f"--rate must be a finite number > 0 Hz, got {rate:g}")
     options = {"budget": budget} if budget is not None else None
     _check_objective(objective, weight, trajectory, robust)
+    check_scale("--torque-scale", torque_scale)
+    check_scale("--velocity-scale", velocity_scale)
     check_outputs(json_path, export, plots=plots)
-    sc = load_scenario(scenario)
+    full = load_scenario(scenario)
+    sc = scaled_scenario(full, torque_scale, velocity_scale)
     check_statics(sc, trajectory)
     if objective == "time+jerk":
         from dualarm.plan.tradeoff.weighted import BUDGET, weighted_time_jerk
 
         assert weight is not None
+        import dataclasses
+
+        from dualarm.plan.noise_note import noise_notes
+
         res = weighted_time_jerk(sc, weight, seed=seed, budget=budget or BUDGET)
+        res = dataclasses.replace(res, notes=res.notes + noise_notes(sc, res.loop, False))
     else:
         res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)
+    doc = res.to_dict()
+    full_check = None
+    if sc is not full:
+        full_check = full_limits_check(full, res.reference)
+        doc["limits_scale"] = limits_scale_dict(torque_scale, velocity_scale)
+        doc["full_limits"] = {k: v for k, v in full_check.items() if k != "binding_text"}
     # files first: a closed stdout (a pager, `| head`) must not lose them
     if json_path:
-        write_json_atomic(json_path, res.to_dict())
+        write_json_atomic(json_path, doc)
     if export:
         write_plan_csv(export, res.plan(rate))
     page = None
@@ -176,6 +203,13 @@ def optimize(
         say(
             f"  time+jerk: jerk = {d['jerk']:.6g} rad² s⁻⁵, cost T_f + w jerk = {d['cost']:.6g} "
             f"s (w = {d['weight']:g}); T* = {d['t_star']:.6g} s"
+        )
+    if full_check is not None:
+        say(
+            f"  planned to {torque_scale:g} x the torque and {velocity_scale:g} x the velocity "
+            "limits; at the full limits: "
+            + ", ".join(f"{k} margin {v:.4g}" for k, v in full_check["margins"].items())
+            + f"; binding {full_check['binding_text']}"
         )
     if res.robust is not None:
         _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
@@ -232,23 +266,28 @@ def _run_with_progress(
     options: Any,
     robust: bool = False,
 ) -> Any:
-    """The search, with a transient progress bar on stderr for the searches that report
-    generations (GA, CMA-ES) or rounds (bisection; not the robust one, which bisects the
-    brackets of its rounds)."""
-    from dualarm.cli.progress import search_progress
+    """The search, with transient progress on stderr (a terminal only): GA generations,
+    CMA-ES evaluations out of the budget, bisection rounds (not the robust one, which bisects
+    the brackets of its rounds), and the steps the planners tell of (robust rounds, plants,
+    validation, closed-loop verification of topp, spline and free)."""
+    from dualarm.cli.progress import search_progress, spinner
     from dualarm.plan.kinds.registry import get_kind
+    from dualarm.plan.kinds.spline import BUDGET
     from dualarm.plan.optimize import optimize as run_opt
     from dualarm.plan.search.duration_search import bisect_rounds
 
     label = method or get_kind(trajectory).default_method
-    if label in ("ga", "cmaes"):
-        total = sc.optimizer.max_generations + 1 if label == "ga" else None
-        unit = "generations"
+    if label == "ga":
+        total, unit = sc.optimizer.max_generations + 1, "generations"
+    elif label == "cmaes":
+        total, unit = (options or {}).get("budget", BUDGET), "evaluations"
     elif label == "bisect" and not robust:
         lo, hi = sc.optimizer.duration_bounds
         total, unit = bisect_rounds(lo, hi, 1e-6), "rounds"
     else:
-        return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
+        text = f"{label} {sc.name} {trajectory}{' robust' if robust else ''}"
+        with spinner(text):
+            return run_opt(sc, trajectory, method, loop, seed, options=options, robust=robust)
     with search_progress(f"{label} {sc.name} {trajectory}", unit, total) as cb:
         return run_opt(
             sc, trajectory, method, loop, seed, callback=cb, options=options, robust=robust

@@ -2,13 +2,37 @@
 
 from __future__ import annotations
 
-import sys
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 
 from dualarm.cli.common import DebugOpt, app, guarded
+
+
+@contextlib.contextmanager
+def quiet_dask() -> Iterator[None]:
+    """Dask's own log lines and warnings kept off the terminal while a sweep runs: its
+    heartbeat and shutdown tracebacks (a worker lost, Ctrl-C) say nothing the sweep's rows and
+    its one-line errors do not. The workers get the same level through the environment
+    (``DASK_LOGGING__DISTRIBUTED``, unless the user set it)."""
+    import logging
+    import os
+    import warnings
+
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "critical")
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", module="distributed")
+            warnings.filterwarnings("ignore", module="dask")
+            yield
+    finally:
+        logger.setLevel(level)
 
 
 def available_cores() -> int:
@@ -59,9 +83,13 @@ def sweep(
     OUT/figures/ (T_f heat maps over two axes, lines over one), and OUT/index.html: the maps
     and the table on one page (works offline with OUT/plotly.min.js; numbers as in
     OUT/summary.json; its file:// address is printed). Rerunning with the same
-    --out skips the finished cases: an interrupted sweep resumes where it stopped.
+    --out skips the finished cases: an interrupted sweep resumes where it stopped; an --out
+    written by another spec, or holding other files, is refused (exit 2). plan.trajectories
+    takes every kind (topp, spline and free with their own method, closed loop).
     """
+    from dualarm.cli.progress import work_progress
     from dualarm.errors import DualArmError
+    from dualarm.progress import Step
     from dualarm.study.sweep.run import sweep as run_sweep
     from dualarm.study.sweep.spec import load_sweep_spec
 
@@ -77,7 +105,12 @@ def sweep(
             "cores (and each holds its own compiled kernels)"
         )
     parsed = load_sweep_spec(spec)  # a bad spec stops here, before any cluster starts
-    with _ProgressBar() as tell:
+    with quiet_dask(), work_progress() as display:  # the case checks, then the cases planned
+
+        def tell(done: int, total: int) -> None:
+            if display is not None:
+                display.show(Step("sweep: cases done", done, total))
+
         res = run_sweep(parsed, out=out, workers=workers, scheduler=scheduler, on_progress=tell)
     counts = ", ".join(f"{n} {s}" for s, n in sorted(res.counts.items()))
     typer.echo(
@@ -94,48 +127,3 @@ def sweep(
             "rerun the same command to try them again",
             err=True,
         )
-
-
-class _ProgressBar:
-    """A rich progress bar on stderr (cases done, rate, time left); silent when stderr is not
-    a terminal."""
-
-    def __enter__(self) -> Any:
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.bar = Progress(
-            TextColumn("sweep"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("cases"),
-            TextColumn("{task.fields[rate]}"),
-            TimeElapsedColumn(),
-            TextColumn("elapsed,"),
-            TimeRemainingColumn(),
-            TextColumn("left"),
-            console=Console(stderr=True),
-            transient=True,
-            disable=not sys.stderr.isatty(),
-        )
-        self.bar.__enter__()
-        self.task = None
-        return self.tell
-
-    def tell(self, done: int, total: int) -> None:
-        if self.task is None:
-            self.task = self.bar.add_task("sweep", total=total, completed=done, rate="")
-            return
-        self.bar.update(self.task, completed=done)
-        speed = self.bar.tasks[0].speed
-        self.bar.update(self.task, rate=f"{speed:.2f} cases/s" if speed else "")
-
-    def __exit__(self, *exc: Any) -> None:
-        self.bar.__exit__(*exc)

@@ -23,6 +23,7 @@ from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.optimize import optimize
 from dualarm.plan.path.path_checks import check_path, is_rest_to_rest
 from dualarm.plan.result import PlanResult
+from dualarm.progress import tell
 from dualarm.scenario import Scenario, dumps_scenario, parse_scenario
 from dualarm.sim import ClosedLoop
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec
@@ -108,7 +109,12 @@ def resolve_case(spec: SweepSpec, index: int, values: tuple[Any, ...]) -> Case:
 
 def resolve_cases(spec: SweepSpec) -> list[Case]:
     """Every case of the spec, in case order."""
-    return [resolve_case(spec, i, vals) for i, vals in enumerate(spec.assignments())]
+    assignments = list(spec.assignments())
+    cases = []
+    for i, vals in enumerate(assignments):
+        cases.append(resolve_case(spec, i, vals))
+        tell("checking the cases", i + 1, len(assignments))
+    return cases
 
 
 def _check_reach(sc: Scenario) -> None:
@@ -123,7 +129,15 @@ def _check_reach(sc: Scenario) -> None:
 def invalid_rows(case: Case, plan: PlanSpec) -> list[Row]:
     """The rows of an invalid case: status ``invalid`` and the reason, for every kind."""
     return [
-        Row(key, case.index, kind, plan.method, plan.loop, "invalid", case.reason)
+        Row(
+            key,
+            case.index,
+            kind,
+            plan.method_for(kind),
+            plan.loop_for(kind),
+            "invalid",
+            case.reason,
+        )
         for kind, key in zip(plan.trajectories, case.keys, strict=True)
     ]
 
@@ -164,8 +178,8 @@ def plan_one(sc: Scenario, plan: PlanSpec, kind: str, closed_loop: ClosedLoop) -
     return optimize(
         sc,
         kind,
-        plan.method,
-        plan.loop,
+        plan.method_for(kind),
+        plan.loop_for(kind),
         plan.seed,
         tol=plan.tol,
         closed_loop=closed_loop,
@@ -203,7 +217,16 @@ def _failed(
     if status == "error":
         text = f"{type(exc).__name__}: {text}"
     wall = time.perf_counter() - t0 if t0 else 0.0
-    return Row(key, case.index, kind, plan.method, plan.loop, status, text, wall_time=wall)
+    return Row(
+        key,
+        case.index,
+        kind,
+        plan.method_for(kind),
+        plan.loop_for(kind),
+        status,
+        text,
+        wall_time=wall,
+    )
 
 
 def one_line(exc: BaseException) -> str:
