@@ -2,7 +2,7 @@
 
 Imports run one way: cli -> study -> {report, plan} -> sim -> control -> {model, trajectory}
 -> scenario -> {uncertainty (the schema of scenario's [uncertainty] section), schema (typed
-fields, TOML tables to dataclasses)} -> {errors, version}. Peers in braces do not import each
+fields, TOML tables to dataclasses)} -> {errors, progress, version}. Peers in braces do not import each
 other. Besides the order:
 - nothing inside the package imports the package root (``dualarm/__init__.py``);
 - outside ``sim`` no module imports the compiled kernels; ``plan`` imports ``dualarm.sim``
@@ -37,6 +37,7 @@ LAYERS = {
     "uncertainty": 1.5,
     "schema": 1.5,
     "errors": 1,
+    "progress": 1,
     "version": 1,
 }
 
