@@ -324,3 +324,27 @@ def test_compiled_inverse_dynamics_matches_the_model():
     A, _ = model.velocity_maps(z, zd)
     np.testing.assert_allclose(qd, (A @ zd[..., None])[..., 0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(tau, model.inverse_dynamics(z, zd, zdd), rtol=0, atol=1e-10)
+
+
+def test_rollout_extras_are_the_numpy_models_bit_for_bit(paper):
+    # the compiled pass behind simulate_batch (sample times, reference, contact frame) against
+    # sample_times, Trajectory.evaluate and contact_frame_wrenches: the same arithmetic, so
+    # equal, for one- and many-piece references, early stops and an end past the motion
+    from dualarm.sim.sampling import sample_times
+    from dualarm.trajectory import from_samples
+
+    t = np.linspace(0.0, 1.6, 120)
+    spline = from_samples(t, task_trajectory(paper, "quintic", 1.6)(t))
+    refs = [task_trajectory(paper, "quintic", d) for d in (0.5, 1.3, 2.1)] + [spline]
+    model = dualarm.DualArmSystem(paper)
+    loop = ClosedLoop(paper)
+    for t_end, stop in ((None, True), (2.2337, False)):
+        for ro in simulate_batch(paper, refs, t_end=t_end, stop_on_violation=stop):
+            end = ro.trajectory.breaks[-1] if t_end is None else t_end
+            want_t = sample_times(ro.trajectory.t0, end, loop.dt)[: len(ro.t)]
+            np.testing.assert_array_equal(ro.t, want_t)
+            for got, want in zip(
+                (ro.z_ref, ro.zd_ref, ro.zdd_ref), ro.trajectory.evaluate(ro.t), strict=True
+            ):
+                np.testing.assert_array_equal(got, want)
+            np.testing.assert_array_equal(ro.contact, model.contact_frame_wrenches(ro.z, ro.wrench))

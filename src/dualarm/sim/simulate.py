@@ -14,7 +14,6 @@ import numpy as np
 
 from dualarm.errors import SimulationError
 from dualarm.model.arm import SINGULAR_TOL
-from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
@@ -38,7 +37,8 @@ from dualarm.sim.open_loop import (
 )
 from dualarm.sim.plant_batch import PlantBatch, control_steps, friction, noise_sequence, pack_plants
 from dualarm.sim.preflight import check_plant_start, check_record_size
-from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
+from dualarm.sim.rollout_build import BatchRun, build_rollouts
+from dualarm.sim.rollout_data import BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -126,6 +126,28 @@ class ClosedLoop:
         batch kernel for references of more than KMAX coefficients), or "lanes" / "scalar" to
         force one (benchmarks and tests; the results are the same bit for bit).
         """
+        run = self.recorded_run(
+            trajectories, t_end, record=record, stop_on_violation=stop_on_violation,
+            plants=plants, kernel=kernel,
+        )  # fmt: skip
+        if run.rec is not None:  # NaN past each rollout's last sample
+            for b in np.flatnonzero(run.margins.samples < run.n_max):
+                for k in REC_KEYS:
+                    run.rec[k][b, run.margins.samples[b] :] = np.nan
+        return run.margins, run.rec
+
+    def recorded_run(
+        self,
+        trajectories: Sequence[Trajectory],
+        t_end: Sequence[float] | float | None = None,
+        *,
+        record: bool = True,
+        stop_on_violation: bool = False,
+        plants: Sequence[Scenario] | PlantBatch | None = None,
+        kernel: str = "auto",
+    ) -> BatchRun:
+        """:meth:`run` with the packed batch it ran (:class:`~dualarm.sim.rollout_build.
+        BatchRun`); the recorded arrays past each rollout's last sample are left unset."""
         if kernel not in ("auto", "lanes", "scalar"):
             raise SimulationError(f"unknown kernel {kernel!r} (auto, lanes or scalar)")
         trajs = list(trajectories)
@@ -171,8 +193,8 @@ class ClosedLoop:
                 substeps=opts[:, OPT_SUBSTEPS],
             )
         rb, rn = (nb, n_max) if record else (1, 1)
-        rec = {k: np.full((rb, rn, 3 if k in ("z", "zd") else 6), np.nan) for k in REC_KEYS}
-        rec["V"] = np.full((rb, rn), np.nan)
+        rec = {k: np.empty((rb, rn, 3 if k in ("z", "zd") else 6)) for k in REC_KEYS}
+        rec["V"] = np.empty((rb, rn))
         rows = self.margin_rows
         out = (
             np.empty((nb, rows, 6)),
@@ -188,7 +210,7 @@ class ClosedLoop:
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
         if record and fint is not None:
             rec["internal_wrench"] = fint  # object frame, one row per sample from t0
-        return bm, (rec if record else None)
+        return BatchRun(bm, rec if record else None, refs, t0, ends, n_max)
 
     def _launch(
         self,
@@ -320,43 +342,8 @@ def simulate_batch(
     scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
     loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
     check_record_size(loop.dt, trajectories, end_times(trajectories, t_end))
-    bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
-    assert rec is not None
-    out = []
-    m = loop.model
-    limits = dict(zip(LIMIT_KEYS, m.limits, strict=True))
-    ends = end_times(trajectories, t_end)
-    fint = rec.get("internal_wrench")
-    for b, tr in enumerate(trajectories):
-        n = int(bm.samples[b])
-        t = loop.times(tr.t0, ends[b])[:n]
-        zr, zdr, zddr = tr.evaluate(t)
-        W = rec["wrench"][b, :n]
-        z = rec["z"][b, :n]
-        out.append(
-            Rollout(
-                scenario=scenario.name,
-                trajectory=tr,
-                t=t,
-                z=z,
-                zd=rec["zd"][b, :n],
-                z_ref=zr,
-                zd_ref=zdr,
-                zdd_ref=zddr,
-                q=rec["q"][b, :n],
-                qd=rec["qd"][b, :n],
-                tau=rec["tau"][b, :n],
-                tau_applied=rec["tau_applied"][b, :n],
-                wrench=W,
-                contact=m.contact_frame_wrenches(z, W),
-                V=rec["V"][b, :n],
-                status_code=int(bm.status[b]),
-                limits=limits,
-                grasp=loop.grasp_options,
-                internal_wrench=None if fint is None else to_base_frame(fint[b][:n], z[:, 2]),
-            )
-        )
-    return out
+    run = loop.recorded_run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
+    return build_rollouts(loop, trajectories, run)
 
 
 def simulate(

@@ -13,6 +13,8 @@ model integrated by scipy (:mod:`dualarm.sim.scipy_twin`). Modules by concept:
 - :mod:`~.controller`: eq. 5-12 (and V of eq. 13);
 - :mod:`~.plant`: forward dynamics, contact wrench, state estimate from measured joints;
 - :mod:`~.rollout`: the time loop (RK4, limits of eq. 19, recording), one and batched;
+- :mod:`~.recorded`: what a recorded batch carries besides the state (times, reference, contact
+  frame), for the public results;
 - :mod:`~.inverse`: open-loop inverse dynamics along a path;
 - :mod:`~.stiffness`: the closed loop's fastest mode and the RK4 sub-steps it needs;
 - :mod:`~.lanes` (with ``lanes_*``): the batch kernel, LANES rollouts at a time with the lanes
@@ -39,6 +41,7 @@ with kernel_cache():
         VIOLATION,
         WORKSPACE,
     )
+    from dualarm.sim.kernels.recorded import recorded_extras
     from dualarm.sim.kernels.rollout import rollout_batch, rollout_one
     from dualarm.sim.kernels.stiffness import integration_substeps
 
@@ -54,6 +57,7 @@ __all__ = [
     "WORKSPACE",
     "integration_substeps",
     "inverse_dynamics_path",
+    "recorded_extras",
     "rollout_batch",
     "rollout_lanes",
     "rollout_one",
