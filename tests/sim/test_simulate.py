@@ -348,3 +348,13 @@ def test_rollout_extras_are_the_numpy_models_bit_for_bit(paper):
             ):
                 np.testing.assert_array_equal(got, want)
             np.testing.assert_array_equal(ro.contact, model.contact_frame_wrenches(ro.z, ro.wrench))
+
+
+def test_shared_loop_is_keyed_on_the_scenarios_value(paper):
+    from dualarm.sim.simulate import shared_loop
+
+    again = dualarm.load_scenario("paper")  # another object, the same value
+    assert again is not paper and shared_loop(again) is shared_loop(paper)
+    other = _with(paper, "plant", viscous_friction=(0.1,) * 6)
+    assert shared_loop(other) is not shared_loop(paper)
+    assert shared_loop(other).scenario == other

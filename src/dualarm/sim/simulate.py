@@ -8,6 +8,7 @@ at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 
 import numba
 import numpy as np
@@ -308,6 +309,28 @@ class ClosedLoop:
         return "" if code == kernels.OK else kernels.STATUS_TEXT[int(code)]
 
 
+LOOP_CACHE_SIZE = 8
+"""Scenarios whose :class:`ClosedLoop` :func:`shared_loop` keeps (least recently used out)."""
+
+
+@lru_cache(maxsize=LOOP_CACHE_SIZE)
+def _cached_loop(scenario: Scenario) -> ClosedLoop:
+    return ClosedLoop(scenario)
+
+
+def shared_loop(scenario: Scenario) -> ClosedLoop:
+    """The :class:`ClosedLoop` of ``scenario``, built once per scenario *value*: keyed on the
+    frozen dataclasses' hash and equality (their content, never their ``id``), so an equal
+    scenario loaded again finds it and a changed one (a new value) builds its own. For the
+    calls that are given no ``closed_loop=``; the loop it returns is shared, not to be
+    changed. A scenario that cannot be hashed gets a loop of its own."""
+    try:
+        hash(scenario)
+    except TypeError:
+        return ClosedLoop(scenario)
+    return _cached_loop(scenario)
+
+
 def warm_up(scenario: Scenario) -> float:
     """Compile (or load from the disk cache) every kernel the planner uses; returns seconds.
 
@@ -337,10 +360,10 @@ def simulate_batch(
     """Simulate a batch of references in parallel; one :class:`Rollout` each.
 
     ``scenario``: a :class:`Scenario`, a built-in name or a TOML path; ``closed_loop``: the
-    scenario's :class:`ClosedLoop` when the caller already built it.
+    scenario's :class:`ClosedLoop` when the caller already built it (else the one
+    :func:`shared_loop` keeps for the scenario's value).
     """
-    scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
-    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    loop = closed_loop if closed_loop is not None else shared_loop(as_scenario(scenario))
     check_record_size(loop.dt, trajectories, end_times(trajectories, t_end))
     run = loop.recorded_run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
     return build_rollouts(loop, trajectories, run)
