@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from phase_kernel import markdown_kernel
+from phase_public import markdown_public
 
 
 def _table(header: list[str], rows: list[list[Any]]) -> list[str]:
@@ -368,6 +369,7 @@ def markdown(report: dict[str, Any]) -> str:
         *_rollout(report["rollout"]),
         *_batch(report["batch"]),
         *markdown_kernel(report.get("kernel", {})),
+        *markdown_public(report.get("public", {})),
         *_optimize(report["optimize"]),
         *_bound(report["bound"]),
         *_kinds(report.get("kinds", {})),

@@ -39,6 +39,7 @@ from phase_bound import phase_bound
 from phase_kernel import phase_kernel
 from phase_kinds import phase_kinds
 from phase_optimize import phase_optimize
+from phase_public import phase_public
 from phase_robust import phase_robust
 from phase_rollout import phase_rollout
 from targets import targets
@@ -49,6 +50,7 @@ PHASES: list[tuple[str, Callable[[Config], dict[str, Any]]]] = [
     ("rollout", phase_rollout),
     ("batch", phase_batch),
     ("kernel", phase_kernel),
+    ("public", phase_public),
     ("optimize", phase_optimize),
     ("bound", phase_bound),
     ("kinds", phase_kinds),

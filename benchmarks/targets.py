@@ -10,6 +10,8 @@ TARGET_ROLLOUT_MS = 5.0  # 2-s quintic, dt = 1 ms, one core, warm, record=False
 TARGET_REFERENCE_SPEEDUP = 300.0  # vs simulate_reference in the same run
 TARGET_PARALLEL_FRACTION = 0.75  # batch of 30 "uses both cores": speed-up >= 0.75 x threads
 TARGET_GA_S = 2.0
+TARGET_PUBLIC_BATCH_RATIO = 1.25  # simulate_batch over ClosedLoop.run(record=False), same batch
+TARGET_SIMULATE_MS = 4.0  # one simulate() of a 2-s quintic, no loop passed, one core
 TARGET_BISECT_S = 0.3
 TARGET_EXACT_S = 0.05
 TARGET_ROBUST_S = 15.0  # N = 300 robust bisection of the quintic on uncertain
@@ -76,6 +78,28 @@ def _batch_targets(ba: dict[str, Any]) -> list[dict[str, Any]]:
             ", ".join(f"{s['parallel_speedup']:.2f}x ({s['horizon_s']:g} s)" for s in b30),
             worst >= goal if threads > 1 else None,
         )
+    ]
+
+
+def _public_targets(pu: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
+    """The public batch call against the kernel on the same batch, and one simulate()."""
+    if "simulate_batch_ratio" not in pu:
+        return []
+    ratio, ms = pu["simulate_batch_ratio"], pu["simulate_s"] * 1e3
+    return [
+        _target(
+            f"simulate_batch of {pu['batch']['size']} quintics against ClosedLoop.run"
+            "(record=False), one thread, same run",
+            f"<= {TARGET_PUBLIC_BATCH_RATIO:g}x",
+            f"{ratio:.3f}x",
+            ratio <= TARGET_PUBLIC_BATCH_RATIO if not cfg.quick else None,
+        ),
+        _target(
+            f"simulate() of a {pu['single_duration_s']:g}-s quintic, no loop passed, one thread",
+            f"<= {TARGET_SIMULATE_MS:g} ms",
+            f"{ms:.2f} ms ({pu['single_rows'][3]['ratio_to_kernel']:.3f}x run(record=False))",
+            ms <= TARGET_SIMULATE_MS if not cfg.quick else None,
+        ),
     ]
 
 
@@ -184,6 +208,7 @@ def targets(report: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     return [
         *_rollout_targets(report.get("rollout", {}), cfg),
         *_batch_targets(report.get("batch", {})),
+        *_public_targets(report.get("public", {}), cfg),
         *_planner_targets(report.get("optimize", {}), cfg),
         *_kind_targets(report.get("kinds", {}), cfg),
         *_robust_targets(report.get("robust", {}), cfg),

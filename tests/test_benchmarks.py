@@ -70,6 +70,7 @@ def test_writes_json_with_every_section(quick_report):
         "config",
         "rollout",
         "batch",
+        "public",
         "optimize",
         "bound",
         "kinds",
