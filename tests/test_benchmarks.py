@@ -118,6 +118,7 @@ def test_writes_json_with_every_section(quick_report):
         "rollout",
         "batch",
         "kernel",
+        "public",
         "optimize",
         "bound",
         "kinds",
