@@ -167,9 +167,11 @@ def test_one_reference_on_many_plants_equals_each_plants_own_loop():
             link_mass_scale=float(rng.uniform(0.9, 1.1)),
             viscous_friction=tuple(rng.uniform(0.0, 0.5, 6)),
             initial_error=tuple(rng.normal(0.0, 0.005, 3)),
+            noise_seed=int(rng.integers(0, 1000)),  # each plant its own noise
         )
         for _ in range(11)
     ]
+    assert base.plant.has_noise
     tr = task_trajectory(base, "quintic", 1.7)
     loop = ClosedLoop(base)
     packed = loop.plant_batch(plants)
@@ -177,6 +179,8 @@ def test_one_reference_on_many_plants_equals_each_plants_own_loop():
     bm, rec = loop.run([tr], record=True, plants=packed)
     again, _ = loop.run([tr], record=False, plants=plants)  # scenarios packed on the fly
     np.testing.assert_array_equal(again.margin, bm.margin)
+    scalar, _ = loop.run([tr], record=False, plants=packed, kernel="scalar")
+    np.testing.assert_array_equal(scalar.margin, bm.margin)
     for b, sc in enumerate(plants):
         own_bm, own_rec = ClosedLoop(sc).run([tr], record=True)
         np.testing.assert_array_equal(bm.margin[b], own_bm.margin[0])

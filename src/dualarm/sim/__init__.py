@@ -10,14 +10,15 @@ from dualarm.sim.constraints import (
     margins_of,
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
+from dualarm.sim.plant_batch import PlantBatch
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins
 from dualarm.sim.simulate import (
     ClosedLoop,
     simulate,
     simulate_batch,
-    warm_up,
 )
+from dualarm.sim.warm_up import warm_up
 
 __all__ = [
     "CONSTRAINTS",
@@ -32,6 +33,7 @@ __all__ = [
     "Binding",
     "ClosedLoop",
     "Margins",
+    "PlantBatch",
     "RobotPlan",
     "Rollout",
     "margins_of",

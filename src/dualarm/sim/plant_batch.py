@@ -56,9 +56,27 @@ def friction(plant: PlantParams) -> np.ndarray:
     return as_array(plant.viscous_friction)
 
 
-PLANT_KEYS = ("object_mass_scale", "link_mass_scale", "initial_error", "viscous_friction")
-"""The [plant] keys that may differ from rollout to rollout in one batch (the rest, noise, the
-controller period and saturation, are the batch's)."""
+PLANT_KEYS = (
+    "object_mass_scale",
+    "link_mass_scale",
+    "initial_error",
+    "viscous_friction",
+    "noise_seed",
+)
+"""The [plant] keys that may differ from rollout to rollout in one batch (the rest, the noise
+amplitudes, the controller period and saturation, are the batch's)."""
+
+
+def plant_noise(
+    plant: PlantParams, seeds: np.ndarray, n_samples: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """(table (S max(n_samples, 1), 12), first rows (len(seeds),)): the measurement noise of
+    each seed of ``seeds`` with ``plant``'s amplitudes, one :func:`noise_sequence` per distinct
+    seed stacked, and the row where each rollout's own sequence starts."""
+    distinct, which = np.unique(np.asarray(seeds, dtype=np.int64), return_inverse=True)
+    n = max(1, int(n_samples))
+    table = np.concatenate([noise_sequence(replace(plant, noise_seed=int(s)), n) for s in distinct])
+    return table, (which.reshape(-1) * n).astype(float)
 
 
 @dataclass(frozen=True)
@@ -66,17 +84,20 @@ class PlantBatch:
     """One simulated robot per rollout, packed for the batch kernel (robust planning runs one
     reference on many sampled plants): each plant's dynamics (N, DYN_SIZE) in the kernel layout
     (:mod:`dualarm.sim.kernels.layout`), viscous friction (N, 6) [N m s/rad], initial object
-    state z_start, zd_start (N, 3) [m, rad, m/s, rad/s] and RK4 sub-steps per sample (N,)."""
+    state z_start, zd_start (N, 3) [m, rad, m/s, rad/s], RK4 sub-steps per sample (N,) and the
+    noise seeds (N,) (None: every plant the loop's own noise)."""
 
     dynamics: np.ndarray
     friction: np.ndarray
     z_start: np.ndarray
     zd_start: np.ndarray
     substeps: np.ndarray
+    noise_seeds: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.dynamics)
-        shapes = [a.shape[0] for a in (self.friction, self.z_start, self.zd_start, self.substeps)]
+        arrays = (self.friction, self.z_start, self.zd_start, self.substeps, self.noise_seeds)
+        shapes = [a.shape[0] for a in arrays if a is not None]
         if any(s != n for s in shapes):
             raise ValueError(
                 f"a plant batch needs one row per plant in every array, got {n}, {shapes}"
@@ -84,6 +105,18 @@ class PlantBatch:
 
     def __len__(self) -> int:
         return len(self.dynamics)
+
+    def take(self, rows: np.ndarray) -> PlantBatch:
+        """The plants ``rows`` (indices, repeats allowed) of this batch."""
+        seeds = None if self.noise_seeds is None else self.noise_seeds[rows]
+        return PlantBatch(
+            self.dynamics[rows],
+            self.friction[rows],
+            self.z_start[rows],
+            self.zd_start[rows],
+            self.substeps[rows],
+            seeds,
+        )
 
 
 def pack_plants(loop: ClosedLoop, plants: Sequence[Scenario]) -> PlantBatch:
@@ -105,7 +138,7 @@ def pack_plants(loop: ClosedLoop, plants: Sequence[Scenario]) -> PlantBatch:
             args, sc.task.start, sc.task.goal, loop.dt, loop.every == 0, sc.name
         )
         z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
-        rows.append((dyn, fric, z0, n))
+        rows.append((dyn, fric, z0, n, sc.plant.noise_seed))
     if not rows:
         raise SimulationError("no plant to simulate")
     return PlantBatch(
@@ -114,4 +147,5 @@ def pack_plants(loop: ClosedLoop, plants: Sequence[Scenario]) -> PlantBatch:
         z_start=np.stack([r[2] for r in rows]),
         zd_start=np.tile(loop.zd_start, (len(rows), 1)),
         substeps=np.array([r[3] for r in rows], dtype=float),
+        noise_seeds=np.array([r[4] for r in rows], dtype=np.int64),
     )

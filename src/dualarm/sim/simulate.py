@@ -22,6 +22,7 @@ from dualarm.sim.kernels.layout import (
     OPT_FINT_DT,
     OPT_FINT_N,
     OPT_FINT_T0,
+    OPT_NOISE_ROW,
     OPT_SUBSTEPS,
     pack_dynamics,
     pack_gains,
@@ -36,7 +37,14 @@ from dualarm.sim.open_loop import (
     min_norm_inverse_dynamics,
     planned_inverse_dynamics,
 )
-from dualarm.sim.plant_batch import PlantBatch, control_steps, friction, noise_sequence, pack_plants
+from dualarm.sim.plant_batch import (
+    PlantBatch,
+    control_steps,
+    friction,
+    noise_sequence,
+    pack_plants,
+    plant_noise,
+)
 from dualarm.sim.preflight import check_plant_start, check_record_size
 from dualarm.sim.rollout_build import BatchRun, build_rollouts
 from dualarm.sim.rollout_data import BatchMargins, Rollout
@@ -204,7 +212,12 @@ class ClosedLoop:
             np.zeros((nb, 2), dtype=np.int64),
         )
         table = fint if fint is not None else np.zeros((nb, 1, 6))
-        self._launch(kernel, opts, refs, plants, self.noise(n_max), rec, out, ends - t0, table)
+        noise = self.noise(n_max)
+        if plants.noise_seeds is not None and self.scenario.plant.has_noise:
+            noise, opts[:, OPT_NOISE_ROW] = plant_noise(
+                self.scenario.plant, plants.noise_seeds, n_max
+            )
+        self._launch(kernel, opts, refs, plants, noise, rec, out, ends - t0, table)
         marg, idx, val, info = out
         times = t0[:, None, None] + self.dt * idx
         times = np.minimum(times, ends[:, None, None])
@@ -329,24 +342,6 @@ def shared_loop(scenario: Scenario) -> ClosedLoop:
     except TypeError:
         return ClosedLoop(scenario)
     return _cached_loop(scenario)
-
-
-def warm_up(scenario: Scenario) -> float:
-    """Compile (or load from the disk cache) every kernel the planner uses; returns seconds.
-
-    Timings taken afterwards measure the work, not the compiler.
-    """
-    import time
-
-    from dualarm.trajectory.polynomial import task_trajectory
-
-    t0 = time.perf_counter()
-    loop = ClosedLoop(scenario)
-    tr = task_trajectory(scenario, "quintic", 10 * loop.dt)
-    loop.run([tr], record=True)
-    loop.run([tr, tr], record=False)
-    loop.inverse_dynamics(*tr.evaluate(loop.times(tr.t0, tr.breaks[-1])))
-    return time.perf_counter() - t0
 
 
 def simulate_batch(

@@ -6,8 +6,10 @@ survive. :class:`PlantSet` holds the variants, their closed loops, and evaluates
 references on every plant. Each plant keeps its drawn noise seed, so every candidate sees the
 same plants and the same noise (common random numbers).
 
-:meth:`PlantSet.evaluate` is the one place that runs the plants: today one ``ClosedLoop.run``
-per plant, each a threaded batch of the candidate references. Units: s, rad, rad/s, N m.
+:meth:`PlantSet.evaluate` is the one place that runs the plants: one threaded ``ClosedLoop.run``
+of every (reference, plant) pair, the plants packed with their own noise seeds
+(``run(plants=)``), or, for plants that differ beyond the keys a batch carries (the noise
+amplitudes, the control period), one run per plant. Units: s, rad, rad/s, N m.
 """
 
 from __future__ import annotations
@@ -15,13 +17,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError
 from dualarm.scenario import Scenario
-from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins
+from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins, PlantBatch
 from dualarm.trajectory.polynomial import Trajectory
 from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
@@ -166,6 +168,7 @@ class PlantSet:
         self.closed_loops = [ClosedLoop(s) for s in self.scenarios]
         self.limits = self.closed_loops[0].model.limits
         self.rollouts = 0
+        self._plant_batch: PlantBatch | Literal[False] | None = None
 
     def __len__(self) -> int:
         return len(self.scenarios)
@@ -192,6 +195,51 @@ class PlantSet:
         if not trajs:
             raise SimulationError("no trajectory to evaluate")
         idx = np.arange(len(self)) if plants is None else np.asarray(plants, dtype=int)
+        C, P = len(trajs), len(idx)
+        batch = self._batch()
+        if batch is None:
+            return self._evaluate_each(trajs, idx, stop_on_violation, envelope)
+        # one threaded batch of every (reference, plant) pair, reference-major
+        loop = self.closed_loops[0]
+        bm, rec = loop.run(
+            [tr for tr in trajs for _ in range(P)],
+            record=envelope,
+            stop_on_violation=stop_on_violation,
+            plants=batch.take(np.tile(idx, C)),
+        )
+        R = loop.margin_rows
+        reasons = {int(st): loop.status_text(int(st)) for st in np.unique(bm.status)}
+        lo = hi = None
+        if rec is not None:
+            tau = rec["tau"].reshape(C, P, *rec["tau"].shape[1:])
+            lo, hi = np.fmin.reduce(tau, axis=1), np.fmax.reduce(tau, axis=1)
+        self.rollouts += C * P
+        return PlantMargins(
+            idx,
+            bm.margin.reshape(C, P, R, 6),
+            bm.value.reshape(C, P, R, 6),
+            bm.times.reshape(C, P, R, 6),
+            bm.status.reshape(C, P),
+            self.limits,
+            reasons,
+            lo,
+            hi,
+        )
+
+    def _batch(self) -> PlantBatch | None:
+        """Every plant packed for one batch on the first plant's loop (built on first use), or
+        None when the plants differ beyond the keys a batch carries (each then runs alone)."""
+        if self._plant_batch is None:
+            try:
+                self._plant_batch = self.closed_loops[0].plant_batch(self.scenarios)
+            except SimulationError:
+                self._plant_batch = False
+        return self._plant_batch or None
+
+    def _evaluate_each(
+        self, trajs: list[Trajectory], idx: np.ndarray, stop_on_violation: bool, envelope: bool
+    ) -> PlantMargins:
+        """:meth:`evaluate` by one ``ClosedLoop.run`` per plant."""
         C, P = len(trajs), len(idx)
         R = self.closed_loops[0].margin_rows  # 4 with grasp limits (CONSTRAINTS order)
         margin = np.empty((C, P, R, 6))

@@ -59,6 +59,7 @@ from dualarm.sim.kernels.lanes_state import (
     N_STEPS,
     NLF,
     NLI,
+    NOISE0,
     NQ,
     NSUB,
     PART,
@@ -84,6 +85,7 @@ from dualarm.sim.kernels.layout import (
     INFO_STATUS,
     OPT_DT,
     OPT_EVERY,
+    OPT_NOISE_ROW,
     OPT_NOISY,
     OPT_RECORD,
     OPT_SATURATE,
@@ -120,6 +122,7 @@ def start_lane(R, LF, LI, QQ, n, b, dt, opts, breaks, n_pieces, dyn_p, fric, z0,
     LI[N_FULL, n] = n_full
     LI[N_STEPS, n] = n_steps
     LI[NSUB, n] = max(1, int(opts[b, OPT_SUBSTEPS]))
+    LI[NOISE0, n] = int(opts[b, OPT_NOISE_ROW])
     LI[STATUS, n] = 0
     LI[N_DONE, n] = 0
     LI[IB, n] = 0
@@ -170,7 +173,7 @@ def sample_lanes(R, LF, LI, QQ, geo, gains, lim, tol, saturate, every, noisy, re
             for n in range(L):
                 LI[KST_TRUE, n] = 0  # the true kinematics succeeded on ALIVE lanes
                 if LI[PART, n]:
-                    row = LI[K, n] // every if every > 0 else LI[K, n]
+                    row = LI[NOISE0, n] + (LI[K, n] // every if every > 0 else LI[K, n])
                     lane_measure(R, n, QQ[Q, n], noise, row, QQ[Q_MEAS, n], QQ[QD_MEAS, n])
             command_at_estimate(R, LI, QQ, geo, gains, tol, record, zh, zdh)
             for n in range(L):

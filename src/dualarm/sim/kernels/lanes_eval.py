@@ -37,6 +37,7 @@ from dualarm.sim.kernels.lanes_rows import (
 from dualarm.sim.kernels.lanes_state import (
     ALIVE,
     KST_TRUE,
+    NOISE0,
     PART,
     PIECE,
     Q_MEAS,
@@ -203,8 +204,8 @@ def stage(R, LF, LI, QQ, geo, gains, lim, tol, saturate, continuous, noisy, brea
             for n in range(L):
                 if LI[PART, n]:
                     lane_angles(R, n, QQ[Q_PREV, n], QQ[Q_STAGE, n])
-                    lane_measure(R, n, QQ[Q_STAGE, n], noise, LI[SAMPLE, n], QQ[Q_MEAS, n],
-                                 QQ[QD_MEAS, n])  # fmt: skip
+                    row = LI[NOISE0, n] + LI[SAMPLE, n]
+                    lane_measure(R, n, QQ[Q_STAGE, n], noise, row, QQ[Q_MEAS, n], QQ[QD_MEAS, n])
             command_at_estimate(R, LI, QQ, geo, gains, tol, False, zh, zdh)
         else:
             controller_lanes(R, gains, False)

@@ -41,7 +41,8 @@ ALIVE = 16  # running this sample
 PART = 17  # takes part in the evaluation in progress
 SIDE_EVAL = 18  # the reference's side in the evaluation in progress
 KST_TRUE = 19  # kinematics status at the true state (noisy evaluations)
-NLI = 20
+NOISE0 = 20  # the rollout's first row in the noise table (OPT_NOISE_ROW)
+NLI = 21
 
 # ---- joint-angle work, (NQ, LANES, 6) ------------------------------------------------------------
 Q = 0

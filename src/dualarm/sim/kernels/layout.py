@@ -98,7 +98,8 @@ OPT_FN_MAX = 14
 OPT_MU = 15  # friction coefficient (inf: no friction limit)
 OPT_M_MAX = 16  # |moment| limit [N m] (inf: none)
 OPT_W_SCALE = 17  # force scale of the normal and friction margins [N] (the object's weight)
-OPTS_SIZE = 18
+OPT_NOISE_ROW = 18  # the rollout's first row in the batch's noise table (per-plant noise)
+OPTS_SIZE = 19
 
 # ---- outputs -------------------------------------------------------------------------------------
 MARGIN_ANGLE = 0

@@ -21,6 +21,7 @@ from dualarm.sim.kernels.layout import (
     OPT_EVERY,
     OPT_FINT_N,
     OPT_GRASP,
+    OPT_NOISE_ROW,
     OPT_NOISY,
     OPT_RECORD,
     OPT_SATURATE,
@@ -98,6 +99,7 @@ def rollout_one(
     saturate = opts[OPT_SATURATE] != 0.0
     stop_first = opts[OPT_STOP_FIRST] != 0.0
     noisy = opts[OPT_NOISY] != 0.0
+    row0 = int(opts[OPT_NOISE_ROW])
     record = opts[OPT_RECORD] != 0.0
     tol = opts[OPT_SING_TOL]
     with_F = opts[OPT_FINT_N] > 0.0
@@ -160,7 +162,7 @@ def rollout_one(
             if with_F:
                 fint_eval(fint, opts, t, fo)
             if noisy:
-                measure(q, qd, noise, k // every if every > 0 else k, qm, qdm)
+                measure(q, qd, noise, row0 + (k // every if every > 0 else k), qm, qdm)
                 estimate(qm, qdm, geo, zh, zdh)
                 status = kinematics(
                     zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2
@@ -261,7 +263,7 @@ def rollout_one(
                         # noise held over the sample period; the controller sees the estimate
                         # of the stage
                         angles(cs, q_prev, qs)
-                        measure(qs, qd, noise, k, qm, qdm)
+                        measure(qs, qd, noise, row0 + k, qm, qdm)
                         estimate(qm, qdm, geo, zh, zdh)
                         status = kinematics(
                             zh, zdh, geo, tol, cs2, cd2, sd2, J2, Ji2, A2, B2, qd2, phid2, r2

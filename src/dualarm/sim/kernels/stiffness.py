@@ -107,18 +107,22 @@ def substeps_for(rate: float, dt: float) -> int:
     return max(1, math.ceil(rate * dt / STEP_RHO - 1e-12))
 
 
+RATES_KEPT = 8192
+"""Loops whose fastest mode is kept (about 1 kB of key each): a training set and a validation
+set of plants together, each plant estimated once."""
+
 _RATES: dict[bytes, float] = {}
 """Fastest modes already estimated, keyed on the packed loop (a scenario is simulated often)."""
 
 
 def _known_rate(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
-    """:func:`fastest_mode`, remembered by the bytes of its inputs (at most 1024 loops)."""
+    """:func:`fastest_mode`, remembered by the bytes of its inputs (at most RATES_KEPT loops)."""
     parts = [np.ascontiguousarray(a, dtype=float).tobytes() for a in args[:5]]
     parts.append(np.array([args[5], *start, *goal, float(continuous)], dtype=float).tobytes())
     key = b"|".join(parts)
     rate = _RATES.get(key)
     if rate is None:
-        if len(_RATES) >= 1024:
+        if len(_RATES) >= RATES_KEPT:
             _RATES.clear()
         rate = _RATES[key] = fastest_mode(args, start, goal, continuous)
     return rate
