@@ -11,14 +11,15 @@ from dualarm.sim.constraints import (
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
 from dualarm.sim.measures import OBJECTIVES, Measures, measures_from_arrays, rollout_measures
+from dualarm.sim.plant_batch import PlantBatch
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins
 from dualarm.sim.simulate import (
     ClosedLoop,
     simulate,
     simulate_batch,
-    warm_up,
 )
+from dualarm.sim.warm_up import warm_up
 
 __all__ = [
     "CONSTRAINTS",
@@ -35,6 +36,7 @@ __all__ = [
     "ClosedLoop",
     "Margins",
     "Measures",
+    "PlantBatch",
     "RobotPlan",
     "Rollout",
     "margins_of",

@@ -8,13 +8,13 @@ at t0 + k dt, the last one at the end time. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 
 import numba
 import numpy as np
 
 from dualarm.errors import SimulationError
 from dualarm.model.arm import SINGULAR_TOL
-from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import kernels
@@ -22,6 +22,7 @@ from dualarm.sim.kernels.layout import (
     OPT_FINT_DT,
     OPT_FINT_N,
     OPT_FINT_T0,
+    OPT_NOISE_ROW,
     OPT_SUBSTEPS,
     pack_dynamics,
     pack_gains,
@@ -36,9 +37,17 @@ from dualarm.sim.open_loop import (
     min_norm_inverse_dynamics,
     planned_inverse_dynamics,
 )
-from dualarm.sim.plant_batch import PlantBatch, control_steps, friction, noise_sequence, pack_plants
+from dualarm.sim.plant_batch import (
+    PlantBatch,
+    control_steps,
+    friction,
+    noise_sequence,
+    pack_plants,
+    plant_noise,
+)
 from dualarm.sim.preflight import check_plant_start, check_record_size
-from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
+from dualarm.sim.rollout_build import BatchRun, build_rollouts
+from dualarm.sim.rollout_data import BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
 from dualarm.trajectory.polynomial import Trajectory
 
@@ -126,6 +135,28 @@ class ClosedLoop:
         batch kernel for references of more than KMAX coefficients), or "lanes" / "scalar" to
         force one (benchmarks and tests; the results are the same bit for bit).
         """
+        run = self.recorded_run(
+            trajectories, t_end, record=record, stop_on_violation=stop_on_violation,
+            plants=plants, kernel=kernel,
+        )  # fmt: skip
+        if run.rec is not None:  # NaN past each rollout's last sample
+            for b in np.flatnonzero(run.margins.samples < run.n_max):
+                for k in REC_KEYS:
+                    run.rec[k][b, run.margins.samples[b] :] = np.nan
+        return run.margins, run.rec
+
+    def recorded_run(
+        self,
+        trajectories: Sequence[Trajectory],
+        t_end: Sequence[float] | float | None = None,
+        *,
+        record: bool = True,
+        stop_on_violation: bool = False,
+        plants: Sequence[Scenario] | PlantBatch | None = None,
+        kernel: str = "auto",
+    ) -> BatchRun:
+        """:meth:`run` with the packed batch it ran (:class:`~dualarm.sim.rollout_build.
+        BatchRun`); the recorded arrays past each rollout's last sample are left unset."""
         if kernel not in ("auto", "lanes", "scalar"):
             raise SimulationError(f"unknown kernel {kernel!r} (auto, lanes or scalar)")
         trajs = list(trajectories)
@@ -171,8 +202,8 @@ class ClosedLoop:
                 substeps=opts[:, OPT_SUBSTEPS],
             )
         rb, rn = (nb, n_max) if record else (1, 1)
-        rec = {k: np.full((rb, rn, 3 if k in ("z", "zd") else 6), np.nan) for k in REC_KEYS}
-        rec["V"] = np.full((rb, rn), np.nan)
+        rec = {k: np.empty((rb, rn, 3 if k in ("z", "zd") else 6)) for k in REC_KEYS}
+        rec["V"] = np.empty((rb, rn))
         rows = self.margin_rows
         out = (
             np.empty((nb, rows, 6)),
@@ -181,14 +212,19 @@ class ClosedLoop:
             np.zeros((nb, 2), dtype=np.int64),
         )
         table = fint if fint is not None else np.zeros((nb, 1, 6))
-        self._launch(kernel, opts, refs, plants, self.noise(n_max), rec, out, ends - t0, table)
+        noise = self.noise(n_max)
+        if plants.noise_seeds is not None and self.scenario.plant.has_noise:
+            noise, opts[:, OPT_NOISE_ROW] = plant_noise(
+                self.scenario.plant, plants.noise_seeds, n_max
+            )
+        self._launch(kernel, opts, refs, plants, noise, rec, out, ends - t0, table)
         marg, idx, val, info = out
         times = t0[:, None, None] + self.dt * idx
         times = np.minimum(times, ends[:, None, None])
         bm = BatchMargins(marg, idx, val, info[:, 0].copy(), info[:, 1].copy(), times)
         if record and fint is not None:
             rec["internal_wrench"] = fint  # object frame, one row per sample from t0
-        return bm, (rec if record else None)
+        return BatchRun(bm, rec if record else None, refs, t0, ends, n_max)
 
     def _launch(
         self,
@@ -286,22 +322,26 @@ class ClosedLoop:
         return "" if code == kernels.OK else kernels.STATUS_TEXT[int(code)]
 
 
-def warm_up(scenario: Scenario) -> float:
-    """Compile (or load from the disk cache) every kernel the planner uses; returns seconds.
+LOOP_CACHE_SIZE = 8
+"""Scenarios whose :class:`ClosedLoop` :func:`shared_loop` keeps (least recently used out)."""
 
-    Timings taken afterwards measure the work, not the compiler.
-    """
-    import time
 
-    from dualarm.trajectory.polynomial import task_trajectory
+@lru_cache(maxsize=LOOP_CACHE_SIZE)
+def _cached_loop(scenario: Scenario) -> ClosedLoop:
+    return ClosedLoop(scenario)
 
-    t0 = time.perf_counter()
-    loop = ClosedLoop(scenario)
-    tr = task_trajectory(scenario, "quintic", 10 * loop.dt)
-    loop.run([tr], record=True)
-    loop.run([tr, tr], record=False)
-    loop.inverse_dynamics(*tr.evaluate(loop.times(tr.t0, tr.breaks[-1])))
-    return time.perf_counter() - t0
+
+def shared_loop(scenario: Scenario) -> ClosedLoop:
+    """The :class:`ClosedLoop` of ``scenario``, built once per scenario *value*: keyed on the
+    frozen dataclasses' hash and equality (their content, never their ``id``), so an equal
+    scenario loaded again finds it and a changed one (a new value) builds its own. For the
+    calls that are given no ``closed_loop=``; the loop it returns is shared, not to be
+    changed. A scenario that cannot be hashed gets a loop of its own."""
+    try:
+        hash(scenario)
+    except TypeError:
+        return ClosedLoop(scenario)
+    return _cached_loop(scenario)
 
 
 def simulate_batch(
@@ -315,48 +355,13 @@ def simulate_batch(
     """Simulate a batch of references in parallel; one :class:`Rollout` each.
 
     ``scenario``: a :class:`Scenario`, a built-in name or a TOML path; ``closed_loop``: the
-    scenario's :class:`ClosedLoop` when the caller already built it.
+    scenario's :class:`ClosedLoop` when the caller already built it (else the one
+    :func:`shared_loop` keeps for the scenario's value).
     """
-    scenario = closed_loop.scenario if closed_loop is not None else as_scenario(scenario)
-    loop = closed_loop if closed_loop is not None else ClosedLoop(scenario)
+    loop = closed_loop if closed_loop is not None else shared_loop(as_scenario(scenario))
     check_record_size(loop.dt, trajectories, end_times(trajectories, t_end))
-    bm, rec = loop.run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
-    assert rec is not None
-    out = []
-    m = loop.model
-    limits = dict(zip(LIMIT_KEYS, m.limits, strict=True))
-    ends = end_times(trajectories, t_end)
-    fint = rec.get("internal_wrench")
-    for b, tr in enumerate(trajectories):
-        n = int(bm.samples[b])
-        t = loop.times(tr.t0, ends[b])[:n]
-        zr, zdr, zddr = tr.evaluate(t)
-        W = rec["wrench"][b, :n]
-        z = rec["z"][b, :n]
-        out.append(
-            Rollout(
-                scenario=scenario.name,
-                trajectory=tr,
-                t=t,
-                z=z,
-                zd=rec["zd"][b, :n],
-                z_ref=zr,
-                zd_ref=zdr,
-                zdd_ref=zddr,
-                q=rec["q"][b, :n],
-                qd=rec["qd"][b, :n],
-                tau=rec["tau"][b, :n],
-                tau_applied=rec["tau_applied"][b, :n],
-                wrench=W,
-                contact=m.contact_frame_wrenches(z, W),
-                V=rec["V"][b, :n],
-                status_code=int(bm.status[b]),
-                limits=limits,
-                grasp=loop.grasp_options,
-                internal_wrench=None if fint is None else to_base_frame(fint[b][:n], z[:, 2]),
-            )
-        )
-    return out
+    run = loop.recorded_run(trajectories, t_end, record=True, stop_on_violation=stop_on_violation)
+    return build_rollouts(loop, trajectories, run)
 
 
 def simulate(

@@ -6,8 +6,10 @@ survive. :class:`PlantSet` holds the variants, their closed loops, and evaluates
 references on every plant. Each plant keeps its drawn noise seed, so every candidate sees the
 same plants and the same noise (common random numbers).
 
-:meth:`PlantSet.evaluate` is the one place that runs the plants: today one ``ClosedLoop.run``
-per plant, each a threaded batch of the candidate references. Units: s, rad, rad/s, N m.
+:meth:`PlantSet.evaluate` is the one place that runs the plants: one threaded ``ClosedLoop.run``
+of every (reference, plant) pair, the plants packed with their own noise seeds
+(``run(plants=)``), or, for plants that differ beyond the keys a batch carries (the noise
+amplitudes, the control period), one run per plant. Units: s, rad, rad/s, N m.
 """
 
 from __future__ import annotations
@@ -15,14 +17,14 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
-from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins
+from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins, PlantBatch
 from dualarm.trajectory.polynomial import Trajectory
 from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
@@ -139,6 +141,10 @@ class PlantMargins:
         return Margins(margin, times, value, self.limits, status, reason)
 
 
+PROGRESS_STEPS = 10
+"""Groups of plants a batched evaluation runs in, one progress step each."""
+
+
 class PlantSet:
     """Plant variants of one scenario and their closed loops (built once, reused by every
     evaluation).
@@ -167,6 +173,7 @@ class PlantSet:
         self.closed_loops = [ClosedLoop(s) for s in self.scenarios]
         self.limits = self.closed_loops[0].model.limits
         self.rollouts = 0
+        self._plant_batch: PlantBatch | Literal[False] | None = None
 
     def __len__(self) -> int:
         return len(self.scenarios)
@@ -189,12 +196,78 @@ class PlantSet:
         One threaded batch of the references per plant; with ``stop_on_violation`` an
         infeasible rollout stops at its first violation (its margins cover only that far);
         with ``envelope`` the torques are recorded and their range over the plants kept. Each
-        plant done is told to :mod:`dualarm.progress` under ``label``.
+        plant done (every plant at once when they run as one batch) is told to
+        :mod:`dualarm.progress` under ``label``.
         """
         trajs = list(trajectories)
         if not trajs:
             raise SimulationError("no trajectory to evaluate")
         idx = np.arange(len(self)) if plants is None else np.asarray(plants, dtype=int)
+        C, P = len(trajs), len(idx)
+        batch = self._batch()
+        if batch is None:
+            return self._evaluate_each(trajs, idx, stop_on_violation, envelope, label)
+        # threaded batches of every (reference, plant) pair, reference-major, in up to
+        # PROGRESS_STEPS groups of plants (each told to dualarm.progress when done)
+        loop = self.closed_loops[0]
+        step = max(1, -(-P // PROGRESS_STEPS))
+        parts: list[tuple[Any, Any]] = []
+        for a in range(0, P, step):
+            sub = idx[a : a + step]
+            parts.append(
+                loop.run(
+                    [tr for tr in trajs for _ in range(len(sub))],
+                    record=envelope,
+                    stop_on_violation=stop_on_violation,
+                    plants=batch.take(np.tile(sub, C)),
+                )
+            )
+            tell(label, min(a + step, P), P)
+
+        def joined(field: str) -> np.ndarray:
+            arrays = [getattr(bm, field) for bm, _ in parts]
+            return np.concatenate([x.reshape(C, -1, *x.shape[1:]) for x in arrays], axis=1)
+
+        status = joined("status")
+        reasons = {int(st): loop.status_text(int(st)) for st in np.unique(status)}
+        lo = hi = None
+        if envelope:
+            tau = np.concatenate(
+                [rec["tau"].reshape(C, -1, *rec["tau"].shape[1:]) for _, rec in parts], axis=1
+            )
+            lo, hi = np.fmin.reduce(tau, axis=1), np.fmax.reduce(tau, axis=1)
+        self.rollouts += C * P
+        return PlantMargins(
+            idx,
+            joined("margin"),
+            joined("value"),
+            joined("times"),
+            status,
+            self.limits,
+            reasons,
+            lo,
+            hi,
+        )
+
+    def _batch(self) -> PlantBatch | None:
+        """Every plant packed for one batch on the first plant's loop (built on first use), or
+        None when the plants differ beyond the keys a batch carries (each then runs alone)."""
+        if self._plant_batch is None:
+            try:
+                self._plant_batch = self.closed_loops[0].plant_batch(self.scenarios)
+            except SimulationError:
+                self._plant_batch = False
+        return self._plant_batch or None
+
+    def _evaluate_each(
+        self,
+        trajs: list[Trajectory],
+        idx: np.ndarray,
+        stop_on_violation: bool,
+        envelope: bool,
+        label: str = "plants",
+    ) -> PlantMargins:
+        """:meth:`evaluate` by one ``ClosedLoop.run`` per plant."""
         C, P = len(trajs), len(idx)
         R = self.closed_loops[0].margin_rows  # 4 with grasp limits (CONSTRAINTS order)
         margin = np.empty((C, P, R, 6))
