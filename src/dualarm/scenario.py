@@ -84,6 +84,10 @@ class ControllerParams:
     load_distribution: str = spec("str", choices=LOAD_DISTRIBUTIONS, default="min_norm")
     """``min_norm``: the paper's F^d = E⁺ F_z^d (eq. 8); ``optimal``: plus a planned internal
     wrench in null(E) that minimises the largest torque ratio (DESIGN §13)."""
+    redistribute_feedback: bool = spec("bool", default=False)
+    """With ``optimal`` and no ``[grasp]`` limits: at every control step the whole command
+    (feed-forward and feedback) is redistributed by the internal wrench that minimises its
+    largest torque ratio, so that the feedback also uses the spare joints (DESIGN §13)."""
 
 
 @dataclass(frozen=True)
@@ -296,7 +300,26 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
         sc = dataclasses.replace(sc, uncertainty=u)
     if "grasp" in data:  # optional (absent: the rigid grasp, no limits)
         sc = dataclasses.replace(sc, grasp=parse_grasp(data["grasp"], source))
+    _check_redistribution(sc, source)
     return sc
+
+
+def _check_redistribution(sc: Scenario, src: str) -> None:
+    """``redistribute_feedback`` needs the optimal distribution and no grasp limits (the
+    online minimax carries no grasp rows)."""
+    c = sc.controller
+    if not c.redistribute_feedback:
+        return
+    if c.load_distribution != "optimal":
+        raise ScenarioError(
+            src, "controller.redistribute_feedback", 'needs load_distribution = "optimal"'
+        )
+    if sc.grasp is not None:
+        raise ScenarioError(
+            src,
+            "controller.redistribute_feedback",
+            "is not available with [grasp] limits (the online redistribution has no grasp rows)",
+        )
 
 
 def parse_grasp(table: Any, src: str) -> GraspParams:

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm.model.grasp import pseudo_inverse, to_base_frame
+from dualarm.control.distribution import minimax_internal
+from dualarm.model.grasp import internal_basis, pseudo_inverse, to_base_frame
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import ControllerParams, as_array
 
@@ -45,6 +46,7 @@ class HybridController:
         self.gamma = as_array(params.gamma)
         self.Ks = as_array(params.Ks)
         self.internal_force = as_array(params.internal_force)
+        self.redistribute = bool(params.redistribute_feedback)
 
     def __call__(
         self,
@@ -83,5 +85,11 @@ class HybridController:
         f = H @ qdd_r + d["C"] @ qd_r + d["G"]  # eq. 11
         s = A @ s0  # eq. 10
         tau = f + d["J_B"].T @ F_d - self.Ks * s  # eq. 12
+        if self.redistribute:  # the whole command over the internal wrench (DESIGN §13)
+            N = to_base_frame(internal_basis(sysm.grasp.points).T, float(z[2])).T  # (6, 3)
+            M = d["J_B"].T @ N
+            lam, _ = minimax_internal(tau[None], M[None], sysm.limits[3])
+            tau = tau + M @ lam[0]
+            F_d = F_d + N @ lam[0]
         V = 0.5 * s @ H @ s + 0.5 * s0 @ Hz @ s0  # eq. 13
         return ControlOutput(tau, F_d, s0, e_p, float(V))

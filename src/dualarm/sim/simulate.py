@@ -23,6 +23,7 @@ from dualarm.sim.kernels.layout import (
     OPT_FINT_N,
     OPT_FINT_T0,
     OPT_NOISE_ROW,
+    OPT_REDISTRIBUTE,
     OPT_SUBSTEPS,
     pack_dynamics,
     pack_gains,
@@ -78,6 +79,7 @@ class ClosedLoop:
         c = scenario.controller
         self.gains = pack_gains(as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force))
         self.distribution = c.load_distribution
+        self.redistribute = bool(c.redistribute_feedback)
         self.grasp = scenario.grasp
         weight = scenario.object.mass * scenario.gravity
         self.grasp_options = (
@@ -193,6 +195,7 @@ class ClosedLoop:
             opts[:, OPT_FINT_N] = fint.shape[1]
             opts[:, OPT_FINT_T0] = t0
             opts[:, OPT_FINT_DT] = self.dt
+        opts[:, OPT_REDISTRIBUTE] = float(self.redistribute)
         if plants is None:
             plants = PlantBatch(
                 dynamics=np.broadcast_to(self.dyn_p, (nb, len(self.dyn_p))).copy(),

@@ -99,7 +99,8 @@ OPT_MU = 15  # friction coefficient (inf: no friction limit)
 OPT_M_MAX = 16  # |moment| limit [N m] (inf: none)
 OPT_W_SCALE = 17  # force scale of the normal and friction margins [N] (the object's weight)
 OPT_NOISE_ROW = 18  # the rollout's first row in the batch's noise table (per-plant noise)
-OPTS_SIZE = 19
+OPT_REDISTRIBUTE = 19  # 0/1: the command redistributed online over the internal wrench
+OPTS_SIZE = 20
 
 # ---- outputs -------------------------------------------------------------------------------------
 MARGIN_ANGLE = 0

@@ -24,6 +24,7 @@ from dualarm.sim.kernels.layout import (
     OPT_NOISE_ROW,
     OPT_NOISY,
     OPT_RECORD,
+    OPT_REDISTRIBUTE,
     OPT_SATURATE,
     OPT_SING_TOL,
     OPT_STOP_FIRST,
@@ -34,6 +35,7 @@ from dualarm.sim.kernels.layout import (
 )
 from dualarm.sim.kernels.plant import WORK as PLANT_WORK
 from dualarm.sim.kernels.plant import contact_wrench, estimate, plant_accel
+from dualarm.sim.kernels.redistribute import WORK_R, redistribute
 from dualarm.sim.kernels.samples import (
     apply_torque,
     diverged,
@@ -104,6 +106,8 @@ def rollout_one(
     tol = opts[OPT_SING_TOL]
     with_F = opts[OPT_FINT_N] > 0.0
     grasp = opts[OPT_GRASP] != 0.0
+    redis = opts[OPT_REDISTRIBUTE] != 0.0
+    wr = np.empty(WORK_R)
     fo = np.zeros(6)
     t0 = breaks[0]
     t_end = opts[OPT_T_END]
@@ -173,11 +177,13 @@ def rollout_one(
                     zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2, phid2, r2,
                     tau, wc, record, fo, with_F,
                 )  # fmt: skip
+                redistribute(tau, J2, r2, lim, wr, redis)
             else:
                 V = controller(
                     z, zd, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r, tau, wc,
                     record, fo, with_F,
                 )  # fmt: skip
+                redistribute(tau, J, r, lim, wr, redis)
         apply_torque(tau, lim, saturate, tau_app)
         det = plant_accel(zd, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
         if not (det > 0.0):
@@ -274,11 +280,13 @@ def rollout_one(
                             zh, zdh, zr, zrd, zrdd, dyn_c, gains, cs2, cd2, sd2, J2, A2, B2,
                             phid2, r2, tau, wc, False, fo, with_F,
                         )  # fmt: skip
+                        redistribute(tau, J2, r2, lim, wr, redis)
                     else:
                         controller(
                             zs, zds, zr, zrd, zrdd, dyn_c, gains, cs, cd, sd, J, A, B, phid, r,
                             tau, wc, False, fo, with_F,
                         )  # fmt: skip
+                        redistribute(tau, J, r, lim, wr, redis)
                     apply_torque(tau, lim, saturate, tau_app)
                 det = plant_accel(zds, tau_app, dyn_p, fric, cs, cd, sd, A, B, qd, phid, zdd, w)
                 if not (det > 0.0):
