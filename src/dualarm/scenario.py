@@ -180,6 +180,13 @@ class Scenario:
             raise ScenarioError(self.source, "", f"invalid replacement: {exc}") from None
         return parse_scenario(data, self.source)
 
+    def with_plant(self, plant: PlantParams) -> Scenario:
+        """``replace(plant=plant)``, re-validating only [plant] and the checks that read it."""
+        table = plain(dataclasses.asdict(plant))
+        sc = dataclasses.replace(self, plant=convert(PlantParams, table, self.source, "plant"))
+        _check_cross(sc, self.source)
+        return sc
+
     def to_dict(self) -> dict[str, Any]:
         """The scenario as plain TOML-like data (every key of the schema)."""
         d = dataclasses.asdict(self)

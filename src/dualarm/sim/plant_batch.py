@@ -21,6 +21,7 @@ from dualarm.model.system import DualArmSystem
 from dualarm.scenario import PlantParams, Scenario, as_array
 from dualarm.sim.kernels.layout import pack_dynamics
 from dualarm.sim.kernels.stiffness import integration_substeps
+from dualarm.sim.preflight import check_plant_start
 
 if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop
@@ -119,25 +120,32 @@ class PlantBatch:
         )
 
 
-def pack_plants(loop: ClosedLoop, plants: Sequence[Scenario]) -> PlantBatch:
+def pack_plants(
+    loop: ClosedLoop, plants: Sequence[Scenario], *, check_start: bool = False
+) -> PlantBatch:
     """The simulated robots of ``plants`` packed for :meth:`ClosedLoop.run` (``plants=``): scenarios
     that differ from ``loop``'s only in the [plant] keys of PLANT_KEYS; each with the RK4
-    sub-steps its own loop would take."""
+    sub-steps its own loop would take. ``check_start``: each plant's start pose checked first,
+    as its own loop would (:func:`~dualarm.sim.preflight.check_plant_start`), plant by plant."""
     rows = []
     for sc in plants:
         same = {k: getattr(loop.scenario.plant, k) for k in PLANT_KEYS}
-        if sc.replace(name=loop.scenario.name, plant=replace(sc.plant, **same)) != loop.scenario:
+        # the scenarios are valid: compared as they are, no re-validation (Scenario.replace)
+        if replace(sc, name=loop.scenario.name, plant=replace(sc.plant, **same)) != loop.scenario:
             raise SimulationError(
                 f"plant {sc.name!r} differs from {loop.scenario.name!r} beyond the plant "
                 f"keys {', '.join(PLANT_KEYS)}"
             )
-        dyn = pack_dynamics(DualArmSystem.plant(sc))
+        model = DualArmSystem.plant(sc)
+        z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
+        if check_start:
+            check_plant_start(sc, model, z0)
+        dyn = pack_dynamics(model)
         fric = friction(sc.plant)
         args = (loop.geo, loop.dyn_c, dyn, fric, loop.gains, SINGULAR_TOL)
         _, n = integration_substeps(
             args, sc.task.start, sc.task.goal, loop.dt, loop.every == 0, sc.name
         )
-        z0 = as_array(sc.task.start) + as_array(sc.plant.initial_error)
         rows.append((dyn, fric, z0, n, sc.plant.noise_seed))
     if not rows:
         raise SimulationError("no plant to simulate")

@@ -22,9 +22,11 @@ from typing import Any, Literal
 import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError
+from dualarm.plan.robust.lazy_loops import LazyLoops
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
-from dualarm.sim import OK, VIOLATION, ClosedLoop, Margins, PlantBatch
+from dualarm.sim import OK, VIOLATION, Margins, PlantBatch
+from dualarm.sim.plant_batch import pack_plants
 from dualarm.trajectory.polynomial import Trajectory
 from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
@@ -68,7 +70,7 @@ def plant_variants(
         raise ScenarioError(scenario.source, "uncertainty", f"need >= 1 sample, got {count}")
     nominal = dataclasses.asdict(scenario.plant)
     values = spec.sample_values(nominal, scenario.simulation.dt, count, stream, start)
-    variants = [scenario.replace(plant=dataclasses.replace(scenario.plant, **v)) for v in values]
+    variants = [scenario.with_plant(dataclasses.replace(scenario.plant, **v)) for v in values]
     return values, variants
 
 
@@ -170,10 +172,19 @@ class PlantSet:
         self.values, self.scenarios = plant_variants(
             scenario, count, stream=stream, start=start, seed=seed
         )
-        self.closed_loops = [ClosedLoop(s) for s in self.scenarios]
-        self.limits = self.closed_loops[0].model.limits
+        # the first plant's loop runs the batches; the others are built when first asked for
+        # (a fallback, a shaping plant): packing the batch checks every plant's start as its
+        # own loop would, so a bad plant raises here, with the same error, as it always did
+        self.closed_loops = LazyLoops(self.scenarios)
+        first = self.closed_loops[0]
+        self.limits = first.model.limits
         self.rollouts = 0
-        self._plant_batch: PlantBatch | Literal[False] | None = None
+        self._plant_batch: PlantBatch | Literal[False]
+        try:
+            self._plant_batch = pack_plants(first, self.scenarios, check_start=True)
+        except SimulationError:  # plants beyond a batch's keys: one loop each, built now
+            self._plant_batch = False
+            self.closed_loops.build_all()
 
     def __len__(self) -> int:
         return len(self.scenarios)
@@ -250,13 +261,8 @@ class PlantSet:
         )
 
     def _batch(self) -> PlantBatch | None:
-        """Every plant packed for one batch on the first plant's loop (built on first use), or
-        None when the plants differ beyond the keys a batch carries (each then runs alone)."""
-        if self._plant_batch is None:
-            try:
-                self._plant_batch = self.closed_loops[0].plant_batch(self.scenarios)
-            except SimulationError:
-                self._plant_batch = False
+        """Every plant packed for one batch on the first plant's loop, or None when the plants
+        differ beyond the keys a batch carries (each then runs alone)."""
         return self._plant_batch or None
 
     def _evaluate_each(
