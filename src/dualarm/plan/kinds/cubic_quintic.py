@@ -164,13 +164,18 @@ def _run_ga(
     seed: int,
     callback: Callable[[GenerationStats], None] | None,
 ) -> tuple[Evaluation, int, tuple[GenerationStats, ...], tuple[str, ...]]:
+    # every duration simulated once: in one dimension a crossover child is a copy of a parent
+    # (about 3 of 4 individuals repeat a duration already run), and a rollout depends on its
+    # duration only, so a repeat takes the margins of the first run (the same bit for bit)
     cache: dict[float, Evaluation] = {}
 
     def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        evs = problem.evaluate(X[:, 0])
-        for e in evs:
-            cache[e.duration] = e
-        return X[:, 0].copy(), np.array([e.violation for e in evs])
+        T = X[:, 0].tolist()
+        new = [d for d in dict.fromkeys(T) if d not in cache]
+        if new:
+            for e in problem.evaluate(new):
+                cache[e.duration] = e
+        return X[:, 0].copy(), np.array([cache[d].violation for d in T])
 
     res = ga_minimize(
         evaluate,
