@@ -305,6 +305,8 @@ def _robust_row(rb: dict[str, Any]) -> list[Any]:
         f"{v['violations']} / {v['samples']}",
         f"{v['rate']:.4f} [{v['interval'][0]:.4f}, {v['interval'][1]:.4f}]",
         _f(rb["validation_wall_s"], ".2f"),
+        _f(rb.get("search_ratio_to_kernel"), ".2f"),
+        _f(rb.get("validation_ratio_to_kernel"), ".2f"),
     ]
 
 
@@ -325,6 +327,8 @@ def _robust(rb: dict[str, Any]) -> list[str]:
         "validation k / M",
         "rate [interval]",
         "validation wall [s]",
+        "search / kernel",
+        "validation / kernel",
     ]
     rows = [_robust_row(rb)]
     if "search_wall_s" in rb.get("fastest", {}):

@@ -17,12 +17,26 @@ FASTEST = "topp"
 QUICK_OPTIONS = {"shaping": 1, "intervals": 40, "grid": 1001}  # the code path, in seconds
 
 
+def kernel_baseline(sc: Any, reference: Any, count: int, stream: int) -> float:
+    """Seconds of the bare kernel for one reference on ``count`` plants of ``stream``: one
+    ``ClosedLoop.run(record=False)`` of the packed plants (their packing not timed), the
+    baseline the robust calls are compared with in the same run."""
+    from dualarm.plan.robust.plants import PlantSet
+
+    pset = PlantSet(sc, count, stream=stream)
+    loop, batch = pset.closed_loops[0], pset._batch()
+    t = time.perf_counter()
+    loop.run([reference], record=False, plants=batch)
+    return time.perf_counter() - t
+
+
 def robust_run(sc: Any, kind: str, m: int, options: dict[str, Any] | None = None) -> dict:
     """One robust plan of ``kind`` on ``sc`` (its validation switched off) timed once, then its
     validation on ``m`` fresh plants timed once."""
     from dualarm.plan import optimize
     from dualarm.plan.kinds.registry import get_kind
     from dualarm.plan.robust.montecarlo import monte_carlo
+    from dualarm.uncertainty import TRAINING, VALIDATION
 
     method = "bisect" if get_kind(kind).polynomial else None
     t = time.perf_counter()
@@ -32,6 +46,8 @@ def robust_run(sc: Any, kind: str, m: int, options: dict[str, Any] | None = None
     t = time.perf_counter()
     mc = monte_carlo(sc, res.reference, m)
     validation_s = time.perf_counter() - t
+    kernel_n = kernel_baseline(sc, res.reference, r.samples, TRAINING)
+    kernel_m = kernel_baseline(sc, res.reference, m, VALIDATION)
     return {
         "scenario": sc.name,
         "kind": kind,
@@ -50,6 +66,11 @@ def robust_run(sc: Any, kind: str, m: int, options: dict[str, Any] | None = None
         "monotone": r.monotone,
         "validation": mc.validation_dict(r.epsilon),
         "validation_wall_s": validation_s,
+        # the same run's kernel: N (M) plants of the answer as one packed batch
+        "kernel_s": kernel_n,
+        "search_ratio_to_kernel": search_s / (res.evaluations * kernel_n / r.samples),
+        "validation_kernel_s": kernel_m,
+        "validation_ratio_to_kernel": validation_s / kernel_m,
     }
 
 

@@ -9,12 +9,13 @@ from config import Config
 TARGET_ROLLOUT_MS = 5.0  # 2-s quintic, dt = 1 ms, one core, warm, record=False
 TARGET_REFERENCE_SPEEDUP = 300.0  # vs simulate_reference in the same run
 TARGET_PARALLEL_FRACTION = 0.75  # batch of 30 "uses both cores": speed-up >= 0.75 x threads
-TARGET_GA_S = 2.0
+TARGET_GA_S = 1.0  # the paper's GA (30 x 20, 530 individuals)
 TARGET_PUBLIC_BATCH_RATIO = 1.25  # simulate_batch over ClosedLoop.run(record=False), same batch
 TARGET_SIMULATE_MS = 4.0  # one simulate() of a 2-s quintic, no loop passed, one core
 TARGET_BISECT_S = 0.3
 TARGET_EXACT_S = 0.05
-TARGET_ROBUST_S = 15.0  # N = 300 robust bisection of the quintic on uncertain
+TARGET_ROBUST_S = 4.0  # N = 300 robust bisection of the quintic on uncertain
+TARGET_VALIDATION_S = 3.0  # its validation on M = 1000 fresh plants
 TARGET_ROBUST_GAIN = 0.20  # the robust fastest kind at least 20 % below the robust quintic
 TARGET_KIND_S = {"topp": 3.0, "spline": 60.0, "free": 20.0}  # wall time of one optimize()
 TARGET_RATIO = {"paper": 1.02, "realistic": 1.15}  # topp or spline vs the straight-path bound
@@ -129,6 +130,10 @@ def _planner_targets(op: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     return out
 
 
+def _ratio(rb: dict[str, Any], key: str) -> str:
+    return f"{rb[key]:.2f}x" if key in rb else "n/a x"
+
+
 def _robust_targets(rb: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
     """The robust bisection's wall time, each validation against its certified ε, and the
     robust fastest kind against the robust quintic."""
@@ -138,9 +143,17 @@ def _robust_targets(rb: dict[str, Any], cfg: Config) -> list[dict[str, Any]]:
         _target(
             f"robust bisection, quintic on uncertain, N = {rb['samples']} plants",
             f"<= {TARGET_ROBUST_S:g} s (N = 300)",
-            f"{rb['search_wall_s']:.1f} s ({rb['evaluations']} rollouts)",
+            f"{rb['search_wall_s']:.1f} s ({rb['evaluations']} rollouts; "
+            f"{_ratio(rb, 'search_ratio_to_kernel')} its rollouts' kernel time, same run)",
             rb["search_wall_s"] <= TARGET_ROBUST_S if not cfg.quick else None,
-        )
+        ),
+        _target(
+            f"validation of the robust quintic on M = {rb['validation']['samples']} fresh plants",
+            f"<= {TARGET_VALIDATION_S:g} s (M = 1000)",
+            f"{rb['validation_wall_s']:.2f} s "
+            f"({_ratio(rb, 'validation_ratio_to_kernel')} the kernel's one batch, same run)",
+            rb["validation_wall_s"] <= TARGET_VALIDATION_S if not cfg.quick else None,
+        ),
     ]
     runs = [rb, *([rb["fastest"]] if "search_wall_s" in rb.get("fastest", {}) else [])]
     for r in runs:
