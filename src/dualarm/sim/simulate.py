@@ -298,10 +298,11 @@ class ClosedLoop:
         at t0 + k dt (:func:`~dualarm.sim.open_loop.internal_wrench_table`)."""
         return internal_wrench_table(self, trajectory, t_end)
 
-    def plant_batch(self, plants: Sequence[Scenario]) -> PlantBatch:
+    def plant_batch(self, plants: Sequence[Scenario], *, check_start: bool = False) -> PlantBatch:
         """The simulated robots of ``plants`` packed for :meth:`run` (``plants=``)
-        (:func:`~dualarm.sim.plant_batch.pack_plants`)."""
-        return pack_plants(self, plants)
+        (:func:`~dualarm.sim.plant_batch.pack_plants`; ``check_start``: each plant's start pose
+        checked as its own loop would)."""
+        return pack_plants(self, plants, check_start=check_start)
 
     def inverse_dynamics(
         self, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray

@@ -26,7 +26,6 @@ from dualarm.plan.robust.lazy_loops import LazyLoops
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
 from dualarm.sim import OK, VIOLATION, Margins, PlantBatch
-from dualarm.sim.plant_batch import pack_plants
 from dualarm.trajectory.polynomial import Trajectory
 from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
@@ -181,7 +180,7 @@ class PlantSet:
         self.rollouts = 0
         self._plant_batch: PlantBatch | Literal[False]
         try:
-            self._plant_batch = pack_plants(first, self.scenarios, check_start=True)
+            self._plant_batch = first.plant_batch(self.scenarios, check_start=True)
         except SimulationError:  # plants beyond a batch's keys: one loop each, built now
             self._plant_batch = False
             self.closed_loops.build_all()
