@@ -50,6 +50,8 @@ class Scored:
     measures: Measures
     violation: float
     min_margin: float
+    margin: np.ndarray | None = None
+    """The run's margins of eq. 19 (kinds x 6, :class:`~dualarm.sim.Margins` rows)."""
 
     @property
     def feasible(self) -> bool:
@@ -108,7 +110,8 @@ class FixedDuration:
             )
             if not np.isfinite(meas.value(self.objective)):
                 v = max(v, 10.0)
-            out.append(Scored(tr, meas, v, float(np.min(fin)) if fin.size else float("nan")))
+            mm = float(np.min(fin)) if fin.size else float("nan")
+            out.append(Scored(tr, meas, v, mm, np.array(m, dtype=float)))
         return out
 
     def splines(self, X: Sequence[np.ndarray]) -> list[Scored]:

@@ -134,10 +134,10 @@ def check_objective(objective: str) -> str:
 
 def check_tradeoff_kind(kind: str) -> str:
     """``kind`` when its front can be computed; DualArmError (bad input) otherwise."""
-    if kind not in STRAIGHT_PATH_KINDS:
+    if kind not in (*STRAIGHT_PATH_KINDS, "free"):
         raise DualArmError(
-            f"the {kind} kind has no trade-off front (supported: {', '.join(STRAIGHT_PATH_KINDS)}"
-            "; the free kind's fixed-duration OCP is not implemented)"
+            f"the {kind} kind has no trade-off front (supported: "
+            f"{', '.join(STRAIGHT_PATH_KINDS)}, free)"
         )
     return kind
 
@@ -186,8 +186,9 @@ def tradeoff_front(
 ) -> Front:
     """The front of ``objective`` against the duration for ``kind`` (module docstring).
 
-    ``budget``: CMA-ES closed-loop runs per duration; ``plan_budget``: the spline kind's for T*;
-    ``callback`` is called with each point as it is found."""
+    ``budget``: CMA-ES closed-loop runs per duration; ``plan_budget``: the spline kind's for T*
+    (neither is used by the free kind: :mod:`.free_front`); ``callback`` is called with each
+    point as it is found."""
     from dualarm.plan.optimize import optimize
 
     sc = as_scenario(scenario)
@@ -199,6 +200,11 @@ def tradeoff_front(
         raise DualArmError(f"the budget per duration must be >= 0, got {budget}")
     t0 = time.perf_counter()
     loop = closed_loop or ClosedLoop(sc)
+    if kind == "free":  # the fixed-duration OCP (its own module)
+        from dualarm.plan.tradeoff.free_front import free_front
+
+        return free_front(sc, objective, durations=durations, span=span, seed=seed,
+                          closed_loop=loop, callback=callback)  # fmt: skip
     opts = {"budget": int(plan_budget)} if kind == "spline" else None
     res = optimize(sc, kind, _METHODS.get(kind), seed=seed, closed_loop=loop, options=opts)
     T_star = res.duration

@@ -103,6 +103,24 @@ def internal_wrench_free(closed_loop: ClosedLoop) -> bool:
 
 
 @dataclass(frozen=True, eq=False)
+class NlpParts:
+    """The symbolic pieces of the built NLP that another objective can reuse
+    (:mod:`dualarm.plan.kinds.free.ocp_fixed`): the decision vector ``x``, the parameter ``p``
+    (τmax (6), w_T, w_J), the constraints ``g`` and their Jacobian ``jac``, the constraints'
+    part of the Lagrangian's upper-triangular Hessian ``hess_g`` (in ``lam_g``), the objective
+    multiplier ``lam_f`` and the jerk matrix ``Q`` (½ xᵀ Q x = h Σ |j|² / J_ref)."""
+
+    x: ca.MX
+    p: ca.MX
+    g: ca.MX
+    jac: ca.MX
+    hess_g: ca.MX
+    lam_f: ca.MX
+    lam_g: ca.MX
+    Q: ca.DM
+
+
+@dataclass(frozen=True, eq=False)
 class FreePathSolution:
     """One IPOPT answer: duration T [s], nodes u (N+1,), z, z' = T ż, z'' = T² z̈ (N+1, 3),
     the raw decision vector ``x`` and multipliers (for warm starts), IPOPT's status text,
@@ -231,8 +249,9 @@ class FreePathProblem:
         jac = ca.vertcat(ca.DM(A_eq), layout.scatter_jacobian(f_jac.map(M)(W, *consts), idx, nx))
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.shape[0])
         lam_pts = ca.reshape(lam_g[A_eq.shape[0] :], layout.ROW, M)
-        hess = layout.scatter_hessian(f_hess.map(M)(W, *consts, lam_pts), idx, nx)
-        hess = hess + lam_f * p[7] * ca.DM(ca.triu(ca.DM(Q)))
+        hess_g = layout.scatter_hessian(f_hess.map(M)(W, *consts, lam_pts), idx, nx)
+        hess = hess_g + lam_f * p[7] * ca.DM(ca.triu(ca.DM(Q)))
+        self.parts = NlpParts(x, p, g, jac, hess_g, lam_f, lam_g, Q)
         opts = {
             "ipopt": IPOPT_OPTIONS,
             "print_time": False,
@@ -335,7 +354,11 @@ class FreePathProblem:
         t0 = time.perf_counter()
         res = solver(**args)
         wall = time.perf_counter() - t0
-        stats = solver.stats()
+        return self.wrap(res, solver.stats(), wall)
+
+    def wrap(self, res: dict, stats: dict, wall: float) -> FreePathSolution:
+        """A :class:`FreePathSolution` of an IPOPT result ``res``, its ``stats`` and wall
+        time [s] (of this NLP or of another objective on the same decision vector)."""
         xs = np.asarray(res["x"]).ravel()
         N = self.intervals
         blocks = xs[1 : layout.size(N)].reshape(3, N + 1, 3)
