@@ -15,7 +15,7 @@ runner = CliRunner()
 @pytest.mark.parametrize(
     ("args", "words"),
     [
-        (["-t", "free"], "no trade-off front"),
+        (["-t", "free", "--compare"], "not for -t free"),
         (["-t", "bogus"], "--trajectory"),
         (["--objective", "speed"], "objective"),
         (["--span", "1:2"], "--span"),

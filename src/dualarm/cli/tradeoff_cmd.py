@@ -50,9 +50,9 @@ def tradeoff(
         typer.Option(
             "--trajectory",
             "-t",
-            help="Trajectory kind along the straight path: cubic, quintic, topp or spline "
-            "(T* is its own closed-loop minimum; the motions at each duration are spline time "
-            "laws; free is not supported yet).",
+            help="Trajectory kind: cubic, quintic, topp or spline (T* is its own closed-loop "
+            "minimum; the motions at each duration are spline time laws along the straight "
+            "path), or free (the free-path OCP with T fixed and the objective as its cost).",
         ),
     ] = "spline",
     objective: Annotated[
@@ -79,7 +79,10 @@ def tradeoff(
     json_path: Annotated[Path | None, typer.Option("--json", help="Write the front JSON.")] = None,
     budget: Annotated[
         int | None,
-        typer.Option("--budget", help="CMA-ES closed-loop runs per duration (default 150)."),
+        typer.Option(
+            "--budget",
+            help="CMA-ES closed-loop runs per duration (default 150; not used by -t free).",
+        ),
     ] = None,
     compare: Annotated[
         bool,
@@ -115,6 +118,8 @@ def tradeoff(
     check_kind(trajectory)
     check_tradeoff_kind(trajectory)
     check_objective(objective)
+    if compare and trajectory == "free":
+        raise DualArmError("--compare searches spline time laws: it is not for -t free")
     if durations is not None and span is not None:
         raise DualArmError("give --durations or --span, not both")
     Ts = parse_durations(durations) if durations is not None else None

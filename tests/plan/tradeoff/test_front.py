@@ -41,8 +41,8 @@ def test_small_jerk_front_is_feasible_and_beats_the_stretch(jerk_front):
 def test_bad_inputs_are_refused_before_any_work(paper):
     with pytest.raises(DualArmError, match="objective"):
         tradeoff_front(paper, "spline", "speed")
-    with pytest.raises(DualArmError, match="free"):
-        tradeoff_front(paper, "free", "energy")
+    with pytest.raises(DualArmError, match="no trade-off front"):
+        tradeoff_front(paper, "bogus", "energy")
     with pytest.raises(DualArmError, match="below T"):
         tradeoff_front(paper, "spline", "energy", span=(0.9, 1.2, 3))
 
@@ -68,3 +68,21 @@ def test_pareto_search_reports_both_hypervolumes(paper, jerk_front):
     assert c["rollouts"] <= 40 and c["budget"] == 40
     assert 0.0 <= c["hypervolume_epsilon"] <= 1.0 and 0.0 <= c["hypervolume_search"] <= 1.0
     assert len(c["search_at_durations"]) == len(jerk_front.points)
+
+
+@pytest.mark.slow
+def test_free_front_beats_the_stretched_motion(paper):
+    """The free kind (fixed-T OCP, N = 20 to stay fast): two durations, each feasible on the
+    closed loop, never worse than the stretched time-optimal free motion, and at 1.3 T* the
+    OCP's answer wins (N = 40, 11 durations to 1.5 T*: energy 7-32 % below the stretch)."""
+    from dualarm.plan.tradeoff.free_front import free_front
+    from dualarm.sim import ClosedLoop
+
+    f = free_front(paper, "energy", durations=None, span=(1.0, 1.3, 2), seed=0,
+                   closed_loop=ClosedLoop(paper), intervals=20)  # fmt: skip
+    assert f.kind == "free" and len(f.points) == 2
+    for p in f.points:
+        assert p.feasible and p.min_margin >= 0.0
+        assert 0.0 <= p.saving_vs_stretched < 1.0
+        assert p.value <= p.naive.energy
+    assert f.points[1].method == "ocp" and f.points[1].saving_vs_stretched > 0.05

@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from dualarm.errors import UnreachableError
 from dualarm.plan.kinds.free.ocp import free_path_trajectory
 from dualarm.plan.kinds.free.ocp_fixed import FixedDurationOCP
 from dualarm.plan.kinds.free.ocp_problem import FreePathProblem
@@ -68,7 +69,10 @@ def _ocp_candidate(
         sol, _ = ocp.solve(T, limits, x0)
         if not sol.success and not sol.status.startswith("Solved_To_Acceptable"):
             return last, None
-        last = fixed.run([sol.trajectory("free")])[0]
+        try:
+            last = fixed.run([sol.trajectory("free")])[0]
+        except UnreachableError:  # between the constraint points a wrist left its reach
+            return last, None
         if last.feasible:
             return last, sol.x
         new = _shrunk(limits, tmax, last)
