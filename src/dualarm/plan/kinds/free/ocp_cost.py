@@ -15,7 +15,8 @@ The integral over [0, T] is Simpson's rule on every interval (σ = 0, ½, 1 of i
 that interval's cubic, so the jerk's jumps at the nodes are never straddled): the cost points
 of :func:`cost_points`. Each point's integrand is a function of its local variables w = (T,
 z_k, z'_k, z''_k, z''_{k+1}) (13,) (:func:`dualarm.plan.kinds.free.ocp_layout.local_index`), with
-the upper triangle of its Hessian in w, which the NLP scatters like its constraint rows. With
+the upper triangle of its Hessian in w (for jerk, a sum of squares |q⃛|², the Gauss-Newton
+2 JᵀJ of its residual), which the NLP scatters like its constraint rows. With
 the optimal load distribution the cost still uses the minimum-norm torque (the OCP's internal
 wrenches are feasibility certificates at the constraint points only).
 
@@ -69,12 +70,23 @@ def integrand(system: DualArmSystem, objective: str, epsilon: float) -> ca.Funct
     elif objective == "losses":
         phi = ca.sum1((tau / ca.DM(system.limits[3])) ** 2)
     elif objective == "jerk":
-        qdd = ca.jacobian(qd, z) @ zd + ca.jacobian(qd, zd) @ zdd
-        qddd = ca.jacobian(qdd, z) @ zd + ca.jacobian(qdd, zd) @ zdd + ca.jacobian(qdd, zdd) @ zddd
-        phi = ca.sumsqr(qddd)
+        return ca.Function("phi", [z, zd, zdd, zddd], [ca.sumsqr(joint_jerk(qd, z, zd, zdd, zddd))])
     else:
         raise ValueError(f"unknown objective {objective!r}")
     return ca.Function("phi", [z, zd, zdd, zddd], [phi])
+
+
+def joint_jerk(qd: ca.SX, z: ca.SX, zd: ca.SX, zdd: ca.SX, zddd: ca.SX) -> ca.SX:
+    """q⃛ (6,) from q̇(z, ż) by the chain rule (module docstring)."""
+    qdd = ca.jacobian(qd, z) @ zd + ca.jacobian(qd, zd) @ zdd
+    return ca.jacobian(qdd, z) @ zd + ca.jacobian(qdd, zd) @ zdd + ca.jacobian(qdd, zdd) @ zddd
+
+
+def jerk_residual(system: DualArmSystem) -> ca.Function:
+    """``r(z, zd, zdd, zddd) -> q⃛`` (6,): the jerk integrand's residual, φ = |r|²."""
+    z, zd, zdd, zddd = (ca.SX.sym(n, 3) for n in ("z", "zd", "zdd", "zddd"))
+    _, qd, _, _ = point_function(system)(z, zd, zdd, ca.DM.zeros(6))
+    return ca.Function("r", [z, zd, zdd, zddd], [joint_jerk(qd, z, zd, zdd, zddd)])
 
 
 def cost_functions(
@@ -88,6 +100,10 @@ def cost_functions(
     phi = integrand(system, objective, float(epsilon))(*_local_state(w, sigma, h))
     names = ["w", "sigma", "omega"]
     value = ca.Function("cost", [w, sigma, omega], [omega * phi], names, ["phi"])
-    h_phi = omega * ca.triu(ca.hessian(phi, w)[0])
+    if objective == "jerk":  # Gauss-Newton: 2 JᵀJ (the exact one is slow to build and use)
+        jr = ca.jacobian(jerk_residual(system)(*_local_state(w, sigma, h)), w)
+        h_phi = omega * ca.triu(2.0 * jr.T @ jr)
+    else:
+        h_phi = omega * ca.triu(ca.hessian(phi, w)[0])
     hess = ca.Function("cost_hess", [w, sigma, omega], [h_phi], names, ["hess"])
     return value, hess
