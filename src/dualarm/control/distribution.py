@@ -61,6 +61,30 @@ def internal_joint_torque(system: DualArmSystem, q: np.ndarray, F_base: np.ndarr
     return (JBt @ np.asarray(F_base, float)[:, :, None])[:, :, 0]
 
 
+def _det3(r0: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> np.ndarray:
+    """Determinants (N,) of the 3 x 3 matrices with rows r0, r1, r2 (N, 3) each (cofactors:
+    a vectorised closed form, several times faster than LU on stacks this small)."""
+    return (
+        r0[:, 0] * (r1[:, 1] * r2[:, 2] - r1[:, 2] * r2[:, 1])
+        - r0[:, 1] * (r1[:, 0] * r2[:, 2] - r1[:, 2] * r2[:, 0])
+        + r0[:, 2] * (r1[:, 0] * r2[:, 1] - r1[:, 1] * r2[:, 0])
+    )
+
+
+def _solve3(rows: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """x (N, 3) of rows x = rhs for (N, 3, 3) and (N, 3), by Cramer's rule (inf/nan where a
+    matrix is singular: the caller's check on the residuals then rejects that sample)."""
+    r0, r1, r2 = rows[:, 0], rows[:, 1], rows[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = _det3(r0, r1, r2)
+        out = np.empty_like(rhs)
+        for col in range(3):
+            m = rows.copy()
+            m[:, :, col] = rhs
+            out[:, col] = _det3(m[:, 0], m[:, 1], m[:, 2]) / d
+    return out
+
+
 def minimax_internal(
     tau0: np.ndarray, M: np.ndarray, tau_max: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +106,7 @@ def minimax_internal(
         AS = A[:, S, :]  # (N, 4, 3)
         bS = b[:, S]
         minors = np.stack(
-            [np.linalg.det(np.delete(AS, k, axis=1)) for k in range(4)], axis=1
+            [_det3(*(AS[:, r] for r in range(4) if r != k)) for k in range(4)], axis=1
         )  # (N, 4)
         c = minors * np.array([1.0, -1.0, 1.0, -1.0])
         beta = np.sum(c * bS, axis=1)
@@ -96,9 +120,9 @@ def minimax_internal(
         rhs = np.take_along_axis(r - bS, keep, axis=1)
         rows[~ok] = np.eye(3)
         rhs[~ok] = 0.0
-        lam = np.linalg.solve(rows, rhs[..., None])[..., 0]
+        lam = _solve3(rows, rhs)
         worst = np.max(np.abs(b + (A @ lam[..., None])[..., 0]), axis=1)
-        better = ok & (worst < best)
+        better = ok & np.isfinite(worst) & (worst < best)
         best = np.where(better, worst, best)
         best_lam[better] = lam[better]
     return best_lam, best
