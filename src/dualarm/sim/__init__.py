@@ -10,10 +10,10 @@ from dualarm.sim.constraints import (
     margins_of,
 )
 from dualarm.sim.kernels import DIVERGED, OK, SINGULAR, STATUS_TEXT, VIOLATION, WORKSPACE
-from dualarm.sim.measures import OBJECTIVES, Measures, measures_from_arrays, rollout_measures
+from dualarm.sim.measures import OBJECTIVES, Measures, measures_from_arrays
 from dualarm.sim.plant_batch import PlantBatch
 from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
-from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins
+from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins, rollout_measures
 from dualarm.sim.simulate import (
     ClosedLoop,
     simulate,

@@ -22,12 +22,8 @@ integrals and to ``scipy.integrate.quad`` at dt = 1 ms (relative 1e-4).
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from dualarm.sim.rollout_data import Rollout
 
 OBJECTIVES = ("energy", "losses", "jerk")
 """The measures a trade-off can minimise (DESIGN §14)."""
@@ -88,18 +84,4 @@ def measures_from_arrays(
         losses=_trapezoid(ratio2, t),
         jerk=_trapezoid((qddd**2).sum(axis=1), t),
         jerk_peak=float(np.max(np.abs(qddd))),
-    )
-
-
-def rollout_measures(rollout: Rollout) -> Measures:
-    """The measures of a recorded run over [t0, T_f] of its reference (samples past the
-    reference's end, a settling tail, are left out)."""
-    tr = rollout.trajectory
-    keep = rollout.t <= tr.breaks[-1] + 1e-12
-    return measures_from_arrays(
-        rollout.t[keep],
-        rollout.qd[keep],
-        rollout.tau[keep],
-        rollout.limits["torque_max"],
-        tr.duration,
     )

@@ -12,7 +12,7 @@ import numpy as np
 
 from dualarm.sim.constraints import Margins, margins_of
 from dualarm.sim.kernels import OK, STATUS_TEXT
-from dualarm.sim.measures import Measures, rollout_measures
+from dualarm.sim.measures import Measures, measures_from_arrays
 from dualarm.trajectory.polynomial import Trajectory
 
 LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
@@ -130,3 +130,17 @@ def rollout_margins(rollout: Rollout) -> Margins:
         rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason,
         rollout.contact, rollout.grasp,
     )  # fmt: skip
+
+
+def rollout_measures(rollout: Rollout) -> Measures:
+    """The measures of a recorded run (:mod:`dualarm.sim.measures`) over [t0, T_f] of its
+    reference (samples past the reference's end, a settling tail, are left out)."""
+    tr = rollout.trajectory
+    keep = rollout.t <= tr.breaks[-1] + 1e-12
+    return measures_from_arrays(
+        rollout.t[keep],
+        rollout.qd[keep],
+        rollout.tau[keep],
+        rollout.limits["torque_max"],
+        tr.duration,
+    )

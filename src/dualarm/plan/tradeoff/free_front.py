@@ -26,7 +26,7 @@ from dualarm.plan.kinds.free.ocp_fixed import FixedDurationOCP
 from dualarm.plan.kinds.free.ocp_problem import FreePathProblem
 from dualarm.plan.kinds.verify import SAFETY, make_executable
 from dualarm.plan.tradeoff.fixed_duration import FixedDuration, Scored
-from dualarm.plan.tradeoff.front import Front, FrontPoint, sweep_durations
+from dualarm.plan.tradeoff.front_data import Front, FrontPoint, sweep_durations
 from dualarm.plan.tradeoff.pareto import nondominated
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
