@@ -7,6 +7,8 @@ into one line on stderr and the exit code named by its ``exit_code`` (2 = bad in
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class DualArmError(Exception):
     """Base class of every error dualarm raises on purpose."""
@@ -40,9 +42,17 @@ class UnreachableError(DualArmError):
 
 
 class InfeasibleError(DualArmError):
-    """The planning problem has no feasible answer inside its bounds."""
+    """The planning problem has no feasible answer inside its bounds.
+
+    ``details``: plain data on why (e.g. which sampled plants fail where), for a JSON output;
+    the message stays one line.
+    """
 
     exit_code = 1
+
+    def __init__(self, message: str = "", details: dict[str, Any] | None = None) -> None:
+        super().__init__(message)
+        self.details = details
 
 
 class SimulationError(DualArmError):

@@ -24,7 +24,7 @@ from dualarm.cli.common import (
     guarded,
 )
 from dualarm.cli.output import say
-from dualarm.errors import DualArmError
+from dualarm.errors import DualArmError, InfeasibleError
 
 MethodOpt = Annotated[
     str | None,
@@ -165,7 +165,12 @@ def optimize(
         res = weighted_time_jerk(sc, weight, seed=seed, budget=budget or BUDGET)
         res = dataclasses.replace(res, notes=res.notes + noise_notes(sc, res.loop, False))
     else:
-        res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+        try:
+            res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+        except InfeasibleError as exc:
+            if json_path and exc.details:  # why, as data (e.g. the robust plants that fail)
+                write_json_atomic(json_path, {"error": str(exc), "exit_code": 1, **exc.details})
+            raise
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)

@@ -123,8 +123,11 @@ def test_non_monotone_feasibility_is_reported_not_hidden():
 
 def test_a_plant_infeasible_at_the_upper_bound_is_named():
     thr = np.array([1.0, 12.0, 1.5])  # plant 1 needs more than the bounds allow
-    with pytest.raises(InfeasibleError, match=r"robust \(3 plants\).*plant\(s\) 1"):
+    with pytest.raises(InfeasibleError, match=r"robust \(3 plants\).*1 of 3 plants") as e:
         _search(_stub_problem(thr), nominal=1.2)
+    assert "(plant 1)" in str(e.value) and "at the longest duration, 10 s" in str(e.value)
+    fails = e.value.details["robust_failure"]
+    assert fails["plants_failing"] == 1 and fails["causes"][0]["plants"] == [1]
 
 
 def test_epsilon_formula():

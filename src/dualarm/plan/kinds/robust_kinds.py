@@ -38,9 +38,10 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.errors import DualArmError
+from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result
+from dualarm.plan.robust.failures import diagnose
 from dualarm.plan.robust.plants import SHAPING, PlantSet, require_uncertainty
 from dualarm.plan.robust.scenario_approach import EPSILON_FORMULA, bisection_solve, robust_plan
 from dualarm.plan.search.duration_search import bisect
@@ -98,7 +99,12 @@ def plan_robust_verified(
     screen = pool.evaluate([nominal.reference])
     chosen = hardest_plants(screen.worst[0], min(count, len(pool)))
     loops = [cl, *(pool.closed_loops[i] for i in chosen)]
-    shaped = planner(sc, kind, method, loop, seed, **common, plants=loops)
+    try:
+        shaped = planner(sc, kind, method, loop, seed, **common, plants=loops)
+    except InfeasibleError as exc:
+        raise _shape_failure(
+            sc, kind, nominal, cl, chosen, len(pool), bounds, plants, exc
+        ) from None
     problem = StretchProblem(shaped.reference, [cl], kind)
     floor = bisect(problem, bounds, tol).duration  # the shape's own minimum on the nominal plant
     shape_wall = time.perf_counter() - t0
@@ -152,3 +158,37 @@ def _robust_options(opts: dict[str, Any], kind: str, samples: int) -> tuple[int,
         if isinstance(v, bool) or not isinstance(v, int) or v < least:
             raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
     return int(count), int(pool)
+
+
+def _shape_failure(
+    sc: Scenario,
+    kind: str,
+    nominal: PlanResult,
+    cl: ClosedLoop,
+    chosen: list[int],
+    pool: int,
+    bounds: tuple[float, float],
+    plants: PlantSet | None,
+    exc: InfeasibleError,
+) -> InfeasibleError:
+    """The error of a shape that could not be planned: the kind's reason, the shaping plants it
+    was planned on, and the training plants that fail with the nominal plan stretched to the
+    longest duration (how many, where, whether any duration helps)."""
+    training = plants if plants is not None else PlantSet(sc)
+    stretched = StretchProblem(nominal.reference, [cl], kind).trajectory(bounds[1])
+    fails = diagnose(training, stretched, bounds[1])
+    shown = ", ".join(map(str, chosen))
+    return InfeasibleError(
+        f"robust {kind} ({len(training)} plants): no shape on the nominal plant and the "
+        f"{len(chosen)} hardest of {pool} shaping plants ({shown}): {exc}; with the nominal "
+        f"{kind} stretched: {fails.describe()}",
+        details={
+            "robust_failure": {
+                **fails.to_dict(),
+                "stage": "shape",
+                "reason": str(exc),
+                "shaping_plants": chosen,
+                "reference": f"the nominal {kind} plan stretched to the longest duration",
+            }
+        },
+    )

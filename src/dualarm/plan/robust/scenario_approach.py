@@ -33,6 +33,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.result import RobustSummary
+from dualarm.plan.robust.failures import PlantFailures, failures_of
 from dualarm.plan.robust.montecarlo import margin_quantiles, monte_carlo
 from dualarm.plan.robust.plants import PlantMargins, PlantSet, require_uncertainty
 from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
@@ -230,7 +231,11 @@ def robust_search(
         try:
             ev, _, history, inner_notes = solve(rp, lo, hi)
         except InfeasibleError as exc:
-            raise InfeasibleError(f"robust ({n} plants): {exc}{_which(rp, hi)}") from None
+            fails = _failures_at(rp, bounds[1])
+            raise InfeasibleError(
+                f"robust ({n} plants): {exc}; {fails.describe()}",
+                details={"robust_failure": fails.to_dict()},
+            ) from None
         notes += [m for m in inner_notes if m not in notes]
         T = ev.duration
         ladder = [T, *(T * (1 + k) for k in FINE_LADDER)]
@@ -277,20 +282,11 @@ def robust_search(
     )
 
 
-def _which(rp: RobustProblem, T: float) -> str:
-    """Which active plants are infeasible at T, and the first one's drawn values."""
-    pm = rp.evaluate_plants([T], rp.active)
-    bad = [int(i) for i in pm.plants[~pm.feasible[0]]]
-    if not bad:
-        return ""
-    values = ", ".join(f"{k} = {_short(v)}" for k, v in rp.plants.values[bad[0]].items())
-    return f"; infeasible there: plant(s) {', '.join(map(str, bad))} (plant {bad[0]}: {values})"
-
-
-def _short(v: Any) -> str:
-    if isinstance(v, tuple | list):
-        return "[" + ", ".join(f"{x:.4g}" for x in v) + "]"
-    return f"{v:.5g}" if isinstance(v, float) else str(v)
+def _failures_at(rp: RobustProblem, T: float) -> PlantFailures:
+    """Every plant at the longest duration T [s]: which fail, where, whether time helps."""
+    pm = rp.evaluate_plants([T])
+    rp.evaluations += 1
+    return failures_of(pm, T)
 
 
 def _monotone(
