@@ -93,11 +93,13 @@ def test_reproduce_fastest_kinds_table(tmp_path):
     assert doc["cases"] == [] and doc["kinds"] == ["topp"]
     (fast,) = doc["fastest"]
     assert fast["fastest"] == "topp" and fast["free_path_bound"] is None
+    assert fast["free_path_ocp_optimum"] is None  # the accurate name beside the kept one
     topp = fast["kinds"]["topp"]
     assert topp["feasible"] and topp["ratio_to_straight_path_bound"] <= 1.02
     assert topp["ratio_to_quintic"] < 0.8
     md = (out / "summary.md").read_text()
     assert "fastest kinds" in md and "| paper | topp | lp |" in md
+    assert "free-path OCP optimum [s]" in md and "free-path bound" not in md  # not a bound
     for f in ("paper_phase_plane.png", "paper_fastest_torques.png", "paper_fastest.gif"):
         assert (out / f).stat().st_size > 1000
     assert "The fastest motion" in r.stdout

@@ -203,7 +203,9 @@ def optimize(
             f"({d['bound_duration']:.6g} s, open loop)"
         )
     if "free_path_bound" in d:
-        say(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
+        from dualarm.study.fastest import FREE_OCP_ACCURACY
+
+        say(f"  free-path OCP optimum: {d['free_path_bound']:.6g} s ({FREE_OCP_ACCURACY})")
     if "weight" in d:
         say(
             f"  time+jerk: jerk = {d['jerk']:.6g} rad² s⁻⁵, cost T_f + w jerk = {d['cost']:.6g} "

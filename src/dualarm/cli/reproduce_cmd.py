@@ -79,7 +79,8 @@ def reproduce(
     bisection (closed loop) and the exact open-loop optimum, on paper and realistic; one table,
     a summary JSON, the polynomials, the figures of the paper's Fig. 4-21 and GA convergence.
     Then the fastest kinds (topp, spline, free), each closed-loop verified, in a second table
-    beside the quintic, the straight-path bound and the free-path bound, with the phase plane
+    beside the quintic, the straight-path bound and the free OCP's optimum (discretised, about
+    1 % above the true free-path optimum: not a bound), with the phase plane
     and the torques of the fastest verified motion. The paper's own T_f is shown beside the
     scenarios that model the paper's robot and task. The robust rows (--no-robust leaves them
     out): the shortest T_f feasible on every plant sampled from the uncertainty set of

@@ -1,6 +1,7 @@
 """The fastest kinds in the study (``dualarm reproduce``): for each scenario, each of topp, spline
 and free planned and verified on the closed loop, beside the quintic (closed-loop bisection), the
-straight-path bound (toppra) and the free-path bound (the free OCP's own optimum, open loop);
+straight-path bound (toppra) and the free-path OCP optimum (the free OCP's own optimum, open
+loop: discretised, about 1 % above the true free-path optimum, so not a bound);
 and the data of the phase-plane and torque figures.
 
 Computation only: :mod:`dualarm.study.outputs` renders the tables and writes the files.
@@ -24,6 +25,10 @@ from dualarm.trajectory.timelaw import path_phase
 
 FAST_KINDS = ("topp", "spline", "free")
 """The closed-loop-verified kinds of the second table, in this order."""
+FREE_OCP_ACCURACY = (
+    "open loop, discretised: about 1 % above the true free-path optimum, not a lower bound"
+)
+"""What the free OCP's optimum is: an independent OCP finds verified motions 0.7-0.9 % faster."""
 STRAIGHT_PATH_KINDS = ("cubic", "quintic", "topp", "spline")
 """Kinds along the straight path: the phase plane ṡ(s) shows them."""
 
@@ -47,7 +52,8 @@ class FastCase:
 
     @property
     def free_path_bound(self) -> float | None:
-        """The free OCP's own optimum [s] (open loop), when free ran."""
+        """The free OCP's own optimum [s] (open loop, discretised: about 1 % above the true
+        free-path optimum, not a bound), when free ran."""
         res = self.results.get("free")
         return None if res is None else float(res.details["free_path_bound"])
 
@@ -56,7 +62,8 @@ class FastCase:
         return {
             "scenario": self.scenario.name,
             "straight_path_bound": Tb,
-            "free_path_bound": self.free_path_bound,
+            "free_path_ocp_optimum": self.free_path_bound,
+            "free_path_bound": self.free_path_bound,  # the old name, kept for compatibility
             "quintic_closed_loop": self.quintic.duration,
             "fastest": self.fastest,
             "kinds": {

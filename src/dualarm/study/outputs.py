@@ -90,7 +90,7 @@ def fast_rows(cases: list[FastCase]) -> list[dict[str, str]]:
                     "x quintic": f"{r.duration / c.quintic.duration:.4f}",
                     "quintic (closed) [s]": f"{c.quintic.duration:.5f}",
                     "straight-path bound [s]": f"{Tb:.5f}",
-                    "free-path bound [s]": "-" if free is None else f"{free:.5f}",
+                    "free-path OCP optimum [s]": "-" if free is None else f"{free:.5f}",
                     "wall [s]": f"{r.wall_time:.2f}",
                     "binding (closed)": _binding_text(b),
                 }

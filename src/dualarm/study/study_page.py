@@ -51,7 +51,7 @@ FAST_BOUNDS = (
     Column("fastest kind", "fastest"),
     Column("quintic (closed) [s]", "quintic_closed_loop", ".5f"),
     Column("straight-path bound [s]", "straight_path_bound", ".5f"),
-    Column("free-path bound [s]", "free_path_bound", ".5f"),
+    Column("free-path OCP optimum [s]", "free_path_bound", ".5f"),  # same number, old key
 )
 """Per scenario of the fastest kinds (``fastest`` of summary.json)."""
 

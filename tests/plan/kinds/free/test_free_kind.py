@@ -7,7 +7,7 @@ warm_start=, **options) -> (Trajectory, info)``: an open-loop time-optimal refer
 given limits) is put in ``sys.modules`` for the duration of a test, to check the wiring without
 IPOPT: the registry finds it, the problem is built once, each re-plan is warm-started from the
 last, the margins are learned per joint, the answer is verified on the closed loop, the details
-carry the free-path bound and the OCP's info.
+carry the OCP's optimum and the OCP's info.
 """
 
 from __future__ import annotations
@@ -57,8 +57,10 @@ def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     res = optimize(sc, "free", closed_loop=loop, options={"nodes": 7})
     assert res.method == "ocp" and res.feasible and res.to_dict()["coefficients"] is None
     d = res.details
-    # the free-path bound is the OCP's own optimum: its plan at the nominal limits
-    assert d["free_path_bound"] == d["open_duration"] == d["plans"][0]["duration"]
+    # the OCP's own optimum: its plan at the nominal limits (not a bound: the OCP is
+    # discretised); free_path_bound is the old name of the same number, kept for compatibility
+    assert d["free_path_ocp_optimum"] == d["open_duration"] == d["plans"][0]["duration"]
+    assert d["free_path_bound"] == d["free_path_ocp_optimum"]
     assert list(stand_in[0][0]) == [30.0] * 6
     assert d["ocp"] == {"duration": d["plans"][-1]["duration"], "nodes": 7}
     assert len(stand_in) == len(d["plans"]) >= 2 and stand_in[0][1] == {"nodes": 7}

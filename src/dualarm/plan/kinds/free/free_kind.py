@@ -4,7 +4,9 @@ The open-loop minimum-time solution over a free object path comes from
 ``dualarm.plan.kinds.free.ocp.free_path_trajectory(closed_loop, torque_max, **options)`` (CasADi +
 IPOPT; its own module). This adapter turns it into a closed-loop-verified plan with the shared
 machinery of :func:`dualarm.plan.kinds.verify.make_executable`: plan at the nominal torque limits
-(that duration is the *free-path bound*, the OCP's own optimum, reported in ``details``),
+(that duration is the OCP's optimum, ``details["free_path_ocp_optimum"]``: discretised and
+backed off, about 1 % above the true free-path optimum, so not a lower bound; the key
+``free_path_bound`` holds the same number, kept for compatibility),
 simulate on every plant, shrink the limits by the feedback the closed loop adds, re-plan, and
 bisect a final time stretch on the closed loop. With ``load_distribution = "optimal"`` the OCP
 plans λ per constraint point only to prove that a distribution exists; the closed loop's
@@ -87,7 +89,12 @@ def plan_free(
 
     ex = make_executable(plan, plants if plants is not None else cl, kind=kind)
     check_within_bounds("free-path", ex.evaluation.duration, bounds)
-    details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": _info_dict(infos[-1])}
+    details = {
+        **ex.to_dict(),
+        "free_path_ocp_optimum": ex.open_duration,
+        "free_path_bound": ex.open_duration,  # the old name, kept for compatibility
+        "ocp": _info_dict(infos[-1]),
+    }
     return verified_result(
         scenario.name,
         kind,
