@@ -9,6 +9,13 @@ own error messages do: ``arms.torque_max`` writes both arms, ``arms[0].torque_ma
 component. ``values`` lists the values; ``linspace = [start, stop, count]`` and ``logspace``
 (the same, geometrically spaced: the end points are values, not exponents) make numbers.
 
+``uncertainty.<key>`` axes write the scenario's ``[uncertainty]`` section (a robust sweep,
+``plan.robust = true``, plans each case against its own set): ``uncertainty.samples``,
+``validation``, ``seed`` take integers, ``uncertainty.confidence`` numbers, and a plant key
+(``uncertainty.initial_error``, ``uncertainty.object_mass_scale``, ...) takes whole
+distributions, ``values = [{ uniform = [0.9, 1.1] }, ...]``, checked by the scenario when the
+case is resolved (a base scenario without the section gets one holding only the axis's key).
+
 Only the type of a value is checked here (a mistake in the spec, ScenarioError naming the spec
 and the key); its range is the case's business (a mass <= 0 makes an invalid case, not a bad
 spec). Units: those of the scenario (SI).
@@ -25,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError
-from dualarm.scenario import ArmParams, Scenario
+from dualarm.scenario import ArmParams, PlantParams, Scenario
+from dualarm.uncertainty import SETTINGS as UNCERTAINTY_SETTINGS
 
 AXIS_KEYS = ("key", "index", "values", "linspace", "logspace")
 _GENERATORS = ("values", "linspace", "logspace")
@@ -65,6 +73,8 @@ class Axis:
         """Write ``value`` into scenario data ``data`` (the form of ``Scenario.to_dict``)."""
         if self.arms:
             tables = [data["arms"][i] for i in self.arms]
+        elif self.section == "uncertainty":
+            tables = [data.setdefault("uncertainty", {})]
         else:
             tables = [data[self.section]] if self.section else [data]
         for table in tables:
@@ -91,6 +101,8 @@ def _field_of(key: str, src: str, where: str) -> tuple[str, str, tuple[int, ...]
     head, _, rest = key.partition(".")
     if key == "gravity":
         return "", "gravity", (), {"kind": "float", "n": 0}
+    if head == "uncertainty":
+        return "uncertainty", rest, (), _uncertainty_meta(key, rest, src, where)
     if head == "arms" or head in ("arms[0]", "arms[1]"):
         arms = (0, 1) if head == "arms" else (int(head[5]),)
         cls: type = ArmParams
@@ -106,6 +118,19 @@ def _field_of(key: str, src: str, where: str) -> tuple[str, str, tuple[int, ...]
             src, where, f"unknown key {key!r} (known keys of {head}: {', '.join(fields)})"
         )
     return section, rest, arms, dict(fields[rest].metadata)
+
+
+def _uncertainty_meta(key: str, name: str, src: str, where: str) -> dict[str, Any]:
+    """The type of an ``uncertainty.<name>`` axis: a setting's, or "dist" (a distribution
+    table) for a plant key that may carry one."""
+    if name in UNCERTAINTY_SETTINGS:
+        return {"kind": "float" if name == "confidence" else "int", "n": 0}
+    plant = {f.name: f.metadata for f in dataclasses.fields(PlantParams)}
+    random = [k for k, m in plant.items() if m.get("kind") in ("float", "vec")]
+    if name not in random:
+        known = ", ".join([*UNCERTAINTY_SETTINGS, *random])
+        raise ScenarioError(src, where, f"unknown key {key!r} (known keys of uncertainty: {known})")
+    return {"kind": "dist", "n": 0}
 
 
 def parse_axis(t: Any, src: str, where: str) -> Axis:
@@ -188,6 +213,10 @@ def _value(v: Any, kind: str, n: int, scalar: bool, src: str, where: str, label:
         raise ScenarioError(src, where, bad + f"expected true or false, got {v!r}")
     if kind == "str" and not isinstance(v, str):
         raise ScenarioError(src, where, bad + f"expected a string, got {v!r}")
+    if kind == "dist" and not isinstance(v, dict):
+        raise ScenarioError(
+            src, where, bad + f"expected a distribution table ({{ uniform = [lo, hi] }}), got {v!r}"
+        )
     return v
 
 

@@ -190,9 +190,11 @@ def _axis_type(spec: SweepSpec, column: str) -> pa.DataType:
         return pa.float64()
     if axis.kind in ("float", "vec"):
         return pa.string()
-    return {"int": pa.int64(), "bool": pa.bool_(), "str": pa.string()}[axis.kind]
+    return {"int": pa.int64(), "bool": pa.bool_(), "str": pa.string(), "dist": pa.string()}[
+        axis.kind
+    ]
 
 
 def _cell(value: Any) -> Any:
-    """An axis value as a table cell: a whole vector becomes its JSON text."""
-    return json.dumps(value) if isinstance(value, list) else value
+    """An axis value as a table cell: a whole vector or a distribution becomes its JSON text."""
+    return json.dumps(value) if isinstance(value, list | dict) else value
