@@ -19,9 +19,18 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
+from dualarm.report.axis_units import axis_label
 from dualarm.report.page_figures import titled_layout
 from dualarm.report.robust_figures import KIND_COLORS, KIND_LABELS
-from dualarm.report.sweep_figures import MAX_MAPS, _fmt, _grid, _levels, _numeric, _same
+from dualarm.report.sweep_figures import (
+    MAX_ANNOTATED,
+    MAX_MAPS,
+    _fmt,
+    _grid,
+    _levels,
+    _numeric,
+    _same,
+)
 
 __all__ = ["convergence_chart", "histogram_chart", "phase_chart", "sweep_charts"]
 
@@ -159,7 +168,7 @@ def _sweep_lines(
                 hovertemplate=f"{col} = %{{x}}<br>T_f = %{{y:.6g}} s (%{{text}})<extra></extra>",
             )
         )
-    fig.update_xaxes(title_text=col)
+    fig.update_xaxes(title_text=axis_label(col))
     fig.update_yaxes(title_text="minimum time T_f [s]")
     return titled_layout(fig, f"Minimum time over {col}, {title}", height=420)
 
@@ -187,14 +196,15 @@ def _sweep_map(
                 colorscale="Viridis",
                 showscale=i == 0,
                 colorbar=dict(title=dict(text="T_f [s]")),
+                texttemplate="%{z:.4g}" if max(len(lx), len(ly)) <= MAX_ANNOTATED else "",
                 hovertemplate=f"{cx} = %{{x}}<br>{cy} = %{{y}}<br>T_f = %{{z:.6g}} s"
                 "<br>status %{text}<extra>" + kind + "</extra>",
             ),
             row=1,
             col=i + 1,
         )
-        fig.update_xaxes(title_text=cx, type="category", row=1, col=i + 1)
-        fig.update_yaxes(title_text=cy, type="category", row=1, col=i + 1)
+        fig.update_xaxes(title_text=axis_label(cx), type="category", row=1, col=i + 1)
+        fig.update_yaxes(title_text=axis_label(cy), type="category", row=1, col=i + 1)
     return titled_layout(
         fig, f"Minimum time T_f over {cx} and {cy}, {title} (blank: no answer)", 480
     )

@@ -8,7 +8,9 @@ trajectory kind.
   ``task.goal[0]`` and ``task.goal[1]``) the map is drawn in the robot's plane, equal aspect,
   with the arms and the object at the start pose (:mod:`dualarm.report.scene`) and every cell
   at its goal position; cells without an answer are marked: unreachable or otherwise invalid
-  goals grey with a cross hatch, infeasible ones dark with a slanted hatch, errors red.
+  goals grey with a cross hatch, infeasible ones dark with a slanted hatch, errors red. Maps of
+  up to :data:`MAX_ANNOTATED` cells a side write each cell's T_f in it; axis labels carry the
+  key's unit where it has one (:mod:`dualarm.report.axis_units`).
 
 Units: T_f in s, positions in m.
 """
@@ -29,6 +31,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import FuncFormatter
 
 from dualarm.errors import DualArmError
+from dualarm.report.axis_units import axis_label
 from dualarm.report.scene import base_scale, draw_bases, new_scene
 from dualarm.report.style import LEGEND, save_figure
 
@@ -42,6 +45,8 @@ __all__ = ["MAX_MAPS", "STATUS_STYLE", "sweep_figures"]
 MAX_MAPS = 16
 LOG_SPAN = 4.0
 MAX_TICKS = 12
+MAX_ANNOTATED = 12
+"""Heat maps with at most this many cells a side carry each cell's T_f as text."""
 WORKSPACE = ("task.goal[0]", "task.goal[1]")
 STATUS_STYLE = {  # status: (face colour, hatch, marker, legend label)
     "infeasible": ("0.35", "//", "v", "infeasible"),
@@ -117,7 +122,7 @@ def _lines(
         axs[-1].set_xscale("log")
     if not numeric:
         axs[-1].set_xticks(range(len(levels)), [_fmt(v) for v in levels], rotation=30)
-    axs[-1].set_xlabel(col)
+    axs[-1].set_xlabel(axis_label(col))
     fig.suptitle(f"Minimum time over {col}")
     return save_figure(fig, path, dpi)
 
@@ -156,8 +161,9 @@ def _map(
         else:
             _axis_ticks(ax, lx, ex, "x")
             _axis_ticks(ax, ly, ey, "y")
-        ax.set_xlabel("goal x [m]" if workspace else cx)
-        ax.set_ylabel("goal y [m]" if workspace else cy)
+        _annotate(ax, T, lx, ly, ex, ey, norm)
+        ax.set_xlabel("goal x [m]" if workspace else axis_label(cx))
+        ax.set_ylabel("goal y [m]" if workspace else axis_label(cy))
         ax.set_title(kind)
     if mesh is not None:
         cb = fig.colorbar(mesh, ax=list(axs), label="minimum time $T_f$ [s]", shrink=0.85)
@@ -196,6 +202,35 @@ def _grid(
         if r["status"] == "ok" and r["duration"] is not None:
             T[i, j] = r["duration"]
     return T, status
+
+
+def _annotate(
+    ax: Axes,
+    T: np.ndarray,
+    lx: list[Any],
+    ly: list[Any],
+    ex: np.ndarray,
+    ey: np.ndarray,
+    norm: Normalize,
+) -> None:
+    """Each answered cell's T_f [s] at its centre (grids up to MAX_ANNOTATED a side), white on
+    the dark end of the colour scale, black on the light end."""
+    if len(lx) > MAX_ANNOTATED or len(ly) > MAX_ANNOTATED:
+        return
+    cx, cy = _centres(lx, ex), _centres(ly, ey)
+    size = "small" if max(len(lx), len(ly)) <= 6 else "x-small"
+    for i, j in zip(*np.nonzero(np.isfinite(T)), strict=True):
+        v = float(T[i, j])
+        color = "white" if float(norm(v)) < 0.6 else "black"
+        ax.text(cx[j], cy[i], f"{v:.4g}", ha="center", va="center", color=color,
+                fontsize=size, zorder=4)  # fmt: skip
+
+
+def _centres(levels: list[Any], edges: np.ndarray) -> np.ndarray:
+    """Where each level's cell is centred on its axis: the level itself when numeric."""
+    if _numeric(levels):
+        return np.asarray(levels, dtype=float)
+    return 0.5 * (edges[:-1] + edges[1:])
 
 
 def _mark(ax: Axes, ex: np.ndarray, ey: np.ndarray, status: np.ndarray) -> None:
