@@ -73,14 +73,17 @@ def sweep(
     robust) and axes tables: dotted keys into the scenario (object.mass, task.goal with index,
     arms.torque_max for both arms or arms[1].torque_max for arm 2, plant.object_mass_scale,
     controller.Ks, ...) each with values, a linspace (start, stop, count) or a logspace; the
-    cases are their product (README, "Sweeps").
+    cases are their product (README, "Sweeps"). uncertainty.KEY axes set the scenario's
+    [uncertainty] section (samples, validation, seed, confidence: numbers; a plant key such as
+    uncertainty.initial_error: whole distributions as values), for robust = true.
     Every case is checked before any work: a bad spec exits 2 naming the key; a case whose
     values make a bad scenario or an unreachable goal is a row with status invalid.
 
     Writes OUT/results.parquet and OUT/results.csv (columns: case, one per axis, trajectory,
     duration, feasible, status, reason, binding_kind, binding_arm, binding_joint,
     evaluations, wall_time, then extras), OUT/parts/ (one file per finished chunk of cases),
-    OUT/figures/ (T_f heat maps over two axes, lines over one), and OUT/index.html: the maps
+    OUT/figures/ (T_f heat maps over two axes with each cell's T_f and the axes' units, lines
+    over one), and OUT/index.html: the maps
     and the table on one page (works offline with OUT/plotly.min.js; numbers as in
     OUT/summary.json; its file:// address is printed). Rerunning with the same
     --out skips the finished cases: an interrupted sweep resumes where it stopped; an --out
