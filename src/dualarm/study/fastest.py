@@ -51,19 +51,24 @@ class FastCase:
         return min(self.results, key=lambda k: self.results[k].duration)
 
     @property
-    def free_path_bound(self) -> float | None:
+    def free_path_ocp_optimum(self) -> float | None:
         """The free OCP's own optimum [s] (open loop, discretised: about 1 % above the true
         free-path optimum, not a bound), when free ran."""
         res = self.results.get("free")
         return None if res is None else float(res.details["free_path_bound"])
+
+    @property
+    def free_path_bound(self) -> float | None:
+        """The old name of :attr:`free_path_ocp_optimum`, kept for compatibility."""
+        return self.free_path_ocp_optimum
 
     def summary(self) -> dict[str, Any]:
         Tb = float(self.bound["duration"])
         return {
             "scenario": self.scenario.name,
             "straight_path_bound": Tb,
-            "free_path_ocp_optimum": self.free_path_bound,
-            "free_path_bound": self.free_path_bound,  # the old name, kept for compatibility
+            "free_path_ocp_optimum": self.free_path_ocp_optimum,
+            "free_path_bound": self.free_path_ocp_optimum,  # the old name, kept for compatibility
             "quintic_closed_loop": self.quintic.duration,
             "fastest": self.fastest,
             "kinds": {

@@ -77,7 +77,7 @@ def fast_rows(cases: list[FastCase]) -> list[dict[str, str]]:
     rows = []
     for c in cases:
         Tb = float(c.bound["duration"])
-        free = c.free_path_bound
+        free = c.free_path_ocp_optimum
         for kind, r in c.results.items():
             b = r.binding
             rows.append(
