@@ -84,6 +84,9 @@ def test_cli_robust_failure_counts_the_plants_and_says_no_duration_helps(tmp_pat
     assert fails["plants_checked"] == 8 and fails["plants_failing"] == 3
     assert fails["plants_failing_at_start"] == 3 and fails["duration_could_help"] is False
     assert {c["constraint"] for c in fails["causes"]} >= {"torque arm 1 joint 3"}
+    failing = [str(i) for c in fails["causes"] for i in c["plants"]]
+    assert sorted(fails["drawn"]) == sorted(failing)  # each failing plant's drawn values
+    assert all(len(v["initial_error"]) == 3 for v in fails["drawn"].values())
 
 
 def test_cli_robust_topp_failure_names_the_plants(tmp_path):

@@ -185,6 +185,7 @@ def _shape_failure(
         details={
             "robust_failure": {
                 **fails.to_dict(),
+                "drawn": fails.drawn(training.values),
                 "stage": "shape",
                 "reason": str(exc),
                 "shaping_plants": chosen,

@@ -12,7 +12,7 @@ monotone in T_f) and might pass with a larger one. Units: s.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -92,6 +92,11 @@ class PlantFailures:
                 f"no duration helps them; the other {rest} might pass above {self.duration:.6g} s"
             )
         return head + f" - none at the start: a duration above {self.duration:.6g} s might help"
+
+    def drawn(self, values: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+        """The drawn values of each failing plant (``values``: the set's, by plant index),
+        keyed by the index as text (a JSON key)."""
+        return {str(i): dict(values[i]) for c in self.causes for i in c.plants}
 
     def to_dict(self) -> dict[str, Any]:
         return {

@@ -234,7 +234,9 @@ def robust_search(
             fails = _failures_at(rp, bounds[1])
             raise InfeasibleError(
                 f"robust ({n} plants): {exc}; {fails.describe()}",
-                details={"robust_failure": fails.to_dict()},
+                details={
+                    "robust_failure": {**fails.to_dict(), "drawn": fails.drawn(rp.plants.values)}
+                },
             ) from None
         notes += [m for m in inner_notes if m not in notes]
         T = ev.duration
