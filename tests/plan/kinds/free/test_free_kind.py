@@ -68,3 +68,19 @@ def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     assert rollout_margins(simulate(sc, res.reference, closed_loop=loop)).feasible
     faster = time_scaled(res.reference, 0.99 * res.duration)
     assert not rollout_margins(simulate(sc, faster, closed_loop=loop)).feasible
+
+
+def test_optimize_free_calls_it_the_ocp_optimum_not_a_bound(stand_in, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from dualarm.cli import app
+
+    out = tmp_path / "free.json"
+    r = CliRunner().invoke(app, ["optimize", "-t", "free", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "free-path OCP optimum:" in r.stdout and "about 1 % above" in r.stdout, r.stdout
+    assert "not a lower bound" in r.stdout and "free-path bound" not in r.stdout
+    d = json.loads(out.read_text())["details"]
+    assert d["free_path_ocp_optimum"] == d["free_path_bound"]  # the old key kept beside it
