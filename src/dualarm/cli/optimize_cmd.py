@@ -24,7 +24,7 @@ from dualarm.cli.common import (
     guarded,
 )
 from dualarm.cli.output import say
-from dualarm.errors import DualArmError
+from dualarm.errors import DualArmError, InfeasibleError
 
 MethodOpt = Annotated[
     str | None,
@@ -165,7 +165,12 @@ def optimize(
         res = weighted_time_jerk(sc, weight, seed=seed, budget=budget or BUDGET)
         res = dataclasses.replace(res, notes=res.notes + noise_notes(sc, res.loop, False))
     else:
-        res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+        try:
+            res = _run_with_progress(sc, trajectory, method, loop, seed, options, robust)
+        except InfeasibleError as exc:
+            if json_path and exc.details:  # why, as data (e.g. the robust plants that fail)
+                write_json_atomic(json_path, {"error": str(exc), "exit_code": 1, **exc.details})
+            raise
     for n in res.notes:
         if n.startswith("warning: "):
             say(f"dualarm: {n}", err=True)
@@ -198,7 +203,9 @@ def optimize(
             f"({d['bound_duration']:.6g} s, open loop)"
         )
     if "free_path_bound" in d:
-        say(f"  free-path bound (the OCP's own optimum, open loop): {d['free_path_bound']:.6g} s")
+        from dualarm.study.fastest import FREE_OCP_ACCURACY
+
+        say(f"  free-path OCP optimum: {d['free_path_bound']:.6g} s ({FREE_OCP_ACCURACY})")
     if "weight" in d:
         say(
             f"  time+jerk: jerk = {d['jerk']:.6g} rad² s⁻⁵, cost T_f + w jerk = {d['cost']:.6g} "

@@ -7,7 +7,7 @@ warm_start=, **options) -> (Trajectory, info)``: an open-loop time-optimal refer
 given limits) is put in ``sys.modules`` for the duration of a test, to check the wiring without
 IPOPT: the registry finds it, the problem is built once, each re-plan is warm-started from the
 last, the margins are learned per joint, the answer is verified on the closed loop, the details
-carry the free-path bound and the OCP's info.
+carry the OCP's optimum and the OCP's info.
 """
 
 from __future__ import annotations
@@ -57,8 +57,10 @@ def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     res = optimize(sc, "free", closed_loop=loop, options={"nodes": 7})
     assert res.method == "ocp" and res.feasible and res.to_dict()["coefficients"] is None
     d = res.details
-    # the free-path bound is the OCP's own optimum: its plan at the nominal limits
-    assert d["free_path_bound"] == d["open_duration"] == d["plans"][0]["duration"]
+    # the OCP's own optimum: its plan at the nominal limits (not a bound: the OCP is
+    # discretised); free_path_bound is the old name of the same number, kept for compatibility
+    assert d["free_path_ocp_optimum"] == d["open_duration"] == d["plans"][0]["duration"]
+    assert d["free_path_bound"] == d["free_path_ocp_optimum"]
     assert list(stand_in[0][0]) == [30.0] * 6
     assert d["ocp"] == {"duration": d["plans"][-1]["duration"], "nodes": 7}
     assert len(stand_in) == len(d["plans"]) >= 2 and stand_in[0][1] == {"nodes": 7}
@@ -66,3 +68,19 @@ def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     assert rollout_margins(simulate(sc, res.reference, closed_loop=loop)).feasible
     faster = time_scaled(res.reference, 0.99 * res.duration)
     assert not rollout_margins(simulate(sc, faster, closed_loop=loop)).feasible
+
+
+def test_optimize_free_calls_it_the_ocp_optimum_not_a_bound(stand_in, tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from dualarm.cli import app
+
+    out = tmp_path / "free.json"
+    r = CliRunner().invoke(app, ["optimize", "-t", "free", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "free-path OCP optimum:" in r.stdout and "about 1 % above" in r.stdout, r.stdout
+    assert "not a lower bound" in r.stdout and "free-path bound" not in r.stdout
+    d = json.loads(out.read_text())["details"]
+    assert d["free_path_ocp_optimum"] == d["free_path_bound"]  # the old key kept beside it
