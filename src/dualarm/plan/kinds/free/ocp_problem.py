@@ -44,6 +44,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError
 from dualarm.plan.kinds.free import ocp_layout as layout
+from dualarm.plan.kinds.free.ocp_compiled import compiled
 from dualarm.plan.kinds.free.ocp_model import local_functions, reach_bounds
 from dualarm.plan.path.path_checks import is_rest_to_rest
 from dualarm.plan.path.toppra_bound import TimeOptimalBound, bound_on_loop
@@ -238,6 +239,8 @@ class FreePathProblem:
         else:
             idx = layout.local_index(N, ks)
         f_row, f_jac, f_hess = local_functions(model, self.sin_margin, N, internal=self.internal)
+        # the row stays symbolic (CasADi differentiates g); its derivatives evaluate compiled
+        f_jac, f_hess = compiled(f_jac), compiled(f_hess)
         W = ca.reshape(x[idx.T.ravel().tolist()], idx.shape[0], M)
         consts = [ca.DM(ss).T, ca.DM(q_ref), ca.repmat(p[:6], 1, M)]
         A_eq = layout.pad_columns(layout.continuity_matrix(N), nx)
