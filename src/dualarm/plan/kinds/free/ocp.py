@@ -3,7 +3,8 @@
 The path is free: the fastest rest-to-rest motion from the task's start to its goal under the
 torque limits of the controller's own torque map (the minimum-norm inverse dynamics of eq. 4,
 8, as ``exact`` uses it; with ``load_distribution = "optimal"`` plus the internal wrench, free at
-every constraint point, and re-checked with the best one per sample, :func:`distributed_torque`), the joint velocity and angle limits of eq. 19, and reach (both wrists
+every constraint point, and re-checked with the best one per sample,
+:func:`~dualarm.plan.kinds.free.ocp_checks.distributed_torque`), the joint velocity and angle limits of eq. 19, and reach (both wrists
 inside their annuli, |sin q_i2| >= ``sin_margin``). It is a lower bound for every time law on
 every path, in particular for the straight path's time-optimal bound
 (:func:`dualarm.plan.path.toppra_bound.time_optimal_bound`).
@@ -38,6 +39,12 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.free.ocp_checks import (
+    check_torque_max,
+    distributed_torque,
+    fine_check,
+    static_check,
+)
 from dualarm.plan.kinds.free.ocp_problem import (
     DEFAULT_INTERVALS,
     DEFAULT_SIN_MARGIN,
@@ -46,9 +53,18 @@ from dualarm.plan.kinds.free.ocp_problem import (
     FreePathSolution,
 )
 from dualarm.plan.path.toppra_bound import TORQUE_TOLERANCE, TimeOptimalBound
-from dualarm.scenario import as_array
 from dualarm.sim import ClosedLoop
 from dualarm.trajectory.polynomial import Trajectory
+
+__all__ = [
+    "FreePathInfo",
+    "FreePathProblem",
+    "check_torque_max",
+    "distributed_torque",
+    "fine_check",
+    "free_path_trajectory",
+    "static_check",
+]
 
 SLACK = 1e-4
 """Relative extra duration of the jerk-smoothing solve: T = (1 + SLACK) T*."""
@@ -67,7 +83,8 @@ class FreePathInfo:
     max_torque_ratio, max_velocity_ratio : max |τ|/τmax and |q̇|/v_max on the fine re-check,
     against the limits asked for; min_joint_margin : smallest distance to a joint limit [rad];
     min_sin_elbow : smallest |sin q_i2|; check_points : samples of the re-check
-    torque_scale : factor on the torque limits given to the NLP (1 unless a back-off was needed);
+    torque_scale : factor on the torque limits given to the NLP (``start_scale``, 1 by default,
+    shrunk by each back-off);
     backoffs : how many
     torque_max : the limits asked for [N m]; bound_duration : the straight-path time-optimal
     bound at the scenario's own limits [s] (comparison); smoothed : whether step 2 ran and
@@ -133,79 +150,6 @@ class FreePathInfo:
         return out
 
 
-def check_torque_max(closed_loop: ClosedLoop, torque_max: np.ndarray | None) -> np.ndarray:
-    """(6,) torque limits [N m]: ``torque_max`` when given (validated), else the model's."""
-    if torque_max is None:
-        return closed_loop.model.limits[3].copy()
-    try:
-        tm = np.asarray(torque_max, dtype=float)
-    except (TypeError, ValueError):
-        raise DualArmError(f"torque_max must be 6 numbers [N m], got {torque_max!r}") from None
-    if tm.shape != (6,):
-        raise DualArmError(f"torque_max must have shape (6,) [N m], got shape {tm.shape}")
-    if not np.all(np.isfinite(tm)) or np.any(tm <= 0):
-        raise DualArmError(f"torque_max must be finite and > 0 [N m], got {tm.tolist()}")
-    return tm
-
-
-def distributed_torque(
-    closed_loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, tmax: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, q̇, τ) (n, 6) along (z, ż, z̈) (n, 3): the minimum-norm inverse dynamics (eq. 4, 8,
-    compiled), plus with the optimal load distribution the internal-wrench torque M λ whose λ
-    minimises max_j |τ_j| / tmax_j per sample (:func:`~dualarm.control.distribution.
-    minimax_internal`, exact): the torque the OCP's rows bound, so its ratio to ``tmax`` is
-    <= 1 wherever some λ keeps every joint inside ``tmax``."""
-    q, qd, tau = closed_loop.inverse_dynamics(z, zd, zdd)
-    if closed_loop.distribution == "min_norm":
-        return q, qd, tau
-    from dualarm.control.distribution import internal_torque_map, minimax_internal
-
-    M = internal_torque_map(closed_loop.model, q, z[:, 2])
-    lam, _ = minimax_internal(tau, M, tmax)
-    return q, qd, tau + (M @ lam[:, :, None])[:, :, 0]
-
-
-def static_check(closed_loop: ClosedLoop, tmax: np.ndarray) -> None:
-    """InfeasibleError when holding the object at rest at the start or goal needs more than
-    ``tmax`` [N m] at some joint (no motion can then meet the limits), with the loop's load
-    distribution (:func:`distributed_torque`)."""
-    sc = closed_loop.scenario
-    z = np.stack([as_array(sc.task.start), as_array(sc.task.goal)])
-    _, _, tau = distributed_torque(closed_loop, z, np.zeros((2, 3)), np.zeros((2, 3)), tmax)
-    over = np.abs(tau) > tmax
-    if np.any(over):
-        k, j = (int(v) for v in np.argwhere(over)[0])
-        arm, jj = divmod(j, 3)
-        raise InfeasibleError(
-            f"holding the object at the {('start', 'goal')[k]} needs |τ_{arm + 1}{jj + 1}| = "
-            f"{abs(tau[k, j]):.4g} N m > torque_max {tmax[j]:.4g} N m"
-        )
-
-
-def fine_check(
-    closed_loop: ClosedLoop,
-    trajectory: Trajectory,
-    points: int,
-    torque_max: np.ndarray | None = None,
-) -> dict[str, Any]:
-    """Of ``trajectory`` on ``points`` uniform samples (the compiled open loop): "torque" the
-    max |τ| per joint (6,) [N m], "velocity" max |q̇|/v_max, "joint_margin" the smallest
-    distance to a joint limit [rad], "sin_elbow" the smallest |sin q_i2|. τ is that of the
-    loop's load distribution, with the optimal one the best internal wrench against
-    ``torque_max`` (default the model's limits) at each sample (:func:`distributed_torque`)."""
-    lim = closed_loop.model.limits
-    tmax = lim[3] if torque_max is None else np.asarray(torque_max, float)
-    t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
-    q, qd, tau = distributed_torque(closed_loop, *trajectory.evaluate(t), tmax)
-    return {
-        "torque": np.max(np.abs(tau), axis=0),
-        "velocity": float(np.max(np.abs(qd) / lim[2])),
-        "joint_margin": float(np.min(np.minimum(q - lim[0], lim[1] - q))),
-        "sin_elbow": float(np.min(np.abs(np.sin(q[:, [1, 4]])))),
-    }
-
-
 def _solve_pair(
     prob: FreePathProblem,
     tmax: np.ndarray,
@@ -249,6 +193,7 @@ def free_path_trajectory(
     problem: FreePathProblem | None = None,
     warm_start: FreePathInfo | None = None,
     bound: TimeOptimalBound | None = None,
+    start_scale: float = 1.0,
 ) -> tuple[Trajectory, FreePathInfo]:
     """The free-path minimum-time motion of the scenario of ``closed_loop`` (open loop).
 
@@ -268,6 +213,9 @@ def free_path_trajectory(
     warm_start : the info of a previous call with the same ``problem``: its solutions and
         multipliers start IPOPT (a re-solve with slightly changed limits then takes about a
         third of the iterations)
+    start_scale : the factor on the torque limits of the first solve (step 3's back-offs
+        continue from it): a re-plan at slightly changed limits passes the previous call's
+        ``torque_scale`` and usually needs no back-off
 
     Returns (trajectory, info): the piecewise-cubic reference z(t), t ∈ [0, T] (kind "free"),
     and a :class:`FreePathInfo`.
@@ -287,7 +235,11 @@ def free_path_trajectory(
     warm = None
     if warm_start is not None and warm_start.solution is not None:
         warm = (warm_start.time_solution or warm_start.solution, warm_start.solution)
-    run = _backoff_loop(problem, tmax, warm, smooth, int(check_points), int(backoffs))
+    if not 0.0 < float(start_scale) <= 1.0:
+        raise DualArmError(f"start_scale must lie in (0, 1], got {start_scale}")
+    run = _backoff_loop(
+        problem, tmax, warm, smooth, int(check_points), int(backoffs), float(start_scale)
+    )
     traj = run.solution.trajectory("free")
     info = _info(problem, run, traj, tmax, build, smooth, int(check_points), t_start)
     return traj, info
@@ -379,10 +331,11 @@ def _backoff_loop(
     smooth: bool,
     check_points: int,
     backoffs: int,
+    scale: float = 1.0,
 ) -> _Run:
     """Steps 1-3 of the module docstring: solve, re-check, shrink the limits and re-solve
     (warm) while the fine re-check exceeds them by more than TORQUE_TOLERANCE."""
-    scale, wall, iters, n_back = 1.0, 0.0, 0, 0
+    wall, iters, n_back = 0.0, 0, 0
     while True:
         first, sol, w, it = _solve_pair(problem, scale * tmax, warm, smooth)
         wall, iters = wall + w, iters + it
