@@ -258,6 +258,7 @@ def make_executable(
     kind: str = "reference",
     iterations: int = ITERATIONS,
     safety: float = SAFETY,
+    settle: float | None = None,
 ) -> Executable:
     """A reference from ``plan`` that the closed loop of every plant executes within eq. 19.
 
@@ -265,7 +266,8 @@ def make_executable(
     τ_j <- min(τmax_j, τmax_j - (peak_j - τ_j) - safety τmax_j), with peak_j the largest
     |τ_j| of the closed loop over the plants when executing the last plan: the feedback the
     closed loop adds beyond the plan's own limit is taken off the nominal limit. After
-    ``iterations`` re-plans (fewer when the limits settle to 1e-4 of τmax) the last plan is
+    ``iterations`` re-plans (fewer when the limits settle to 1e-4 of τmax, or with ``settle``
+    when a plan's duration is within ``settle`` (relative) of the previous plan's) the last plan is
     tightened by the time-stretch bisection (:func:`tighten`). Limits under which the planner
     finds no motion (InfeasibleError after the first plan) are moved back halfway towards the
     last limits that planned.
@@ -277,6 +279,7 @@ def make_executable(
     evaluations = 0
     tr = None
     planned = limits  # the last limits the planner found a motion under
+    previous = None  # the duration of the last plan
     for it in range(int(iterations) + 1):
         tell(f"{kind}: closed-loop verification, re-plan", it + 1, int(iterations) + 1)
         try:
@@ -301,8 +304,14 @@ def make_executable(
             }
         )
         new = np.minimum(tmax, tmax - (peak - limits) - safety * tmax)
-        if it == iterations or np.all(np.abs(new - limits) <= 1e-4 * tmax):
+        settled = (
+            settle is not None
+            and previous is not None
+            and (abs(tr.duration - previous) <= settle * tr.duration)
+        )
+        if it == iterations or settled or np.all(np.abs(new - limits) <= 1e-4 * tmax):
             break
+        previous = tr.duration
         limits = new
     assert tr is not None
     final = tighten(tr, loops, kind)

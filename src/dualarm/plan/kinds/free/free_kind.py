@@ -30,6 +30,10 @@ from dualarm.trajectory.polynomial import Trajectory
 FREE_PATH_MODULE = "dualarm.plan.kinds.free.ocp"
 PROBLEM_OPTIONS = ("intervals", "subpoints", "sin_margin")
 """Options that shape the OCP itself (:class:`~dualarm.plan.kinds.free.ocp.FreePathProblem`)."""
+SETTLE = 2e-4
+"""The margin learning's re-plans stop once a plan's duration is within this (relative) of the
+previous plan's (:func:`~dualarm.plan.kinds.verify.make_executable`): on ``paper`` plans 3-5
+differ by < 4e-5 and the closed-loop stretch of any of them gives the answer to 5e-5 s."""
 
 
 def _free_path_module() -> Any:
@@ -68,7 +72,8 @@ def plan_free(
     """The registry's planner of the ``free`` kind; ``options`` go to the OCP: ``intervals``,
     ``subpoints``, ``sin_margin`` build its problem (once), the others (``smooth``,
     ``check_points``, ``backoffs``) each solve. Every re-plan at reduced limits starts IPOPT
-    from the previous solution."""
+    from the previous solution, and at its factor on the limits (the fine re-check's back-off:
+    the overshoot between constraint points hardly changes with the limits)."""
     free_path = _free_path_module()
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(scenario)
@@ -79,13 +84,14 @@ def plan_free(
 
     def plan(torque_max: np.ndarray) -> Trajectory:
         warm = infos[-1] if infos else None
+        scale = {"start_scale": warm.torque_scale} if hasattr(warm, "torque_scale") else {}
         tr, info = free_path.free_path_trajectory(
-            cl, torque_max, problem=problem, warm_start=warm, **opts
+            cl, torque_max, problem=problem, warm_start=warm, **scale, **opts
         )
         infos.append(info)
         return tr
 
-    ex = make_executable(plan, plants if plants is not None else cl, kind=kind)
+    ex = make_executable(plan, plants if plants is not None else cl, kind=kind, settle=SETTLE)
     check_within_bounds("free-path", ex.evaluation.duration, bounds)
     details = {**ex.to_dict(), "free_path_bound": ex.open_duration, "ocp": _info_dict(infos[-1])}
     return verified_result(
