@@ -163,6 +163,7 @@ def test_writes_markdown_tables(quick_report):
         assert title in md, title
 
 
+@pytest.mark.slow
 def test_no_temporary_files_left(quick_report):
     out, _ = quick_report
     assert sorted(p.name for p in out.iterdir()) == ["latest.json", "latest.md"]

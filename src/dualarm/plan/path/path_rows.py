@@ -16,6 +16,7 @@ N and N m as arm 1's wrench does.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -209,9 +210,41 @@ def _path_rows(
 
 # ------------------------------------------------------------------------------- LP helpers
 def _linprog(c: np.ndarray, A: Any, b: np.ndarray, bounds: Any) -> Any:
-    from scipy.optimize import linprog
+    """min c·v s.t. A v <= b, bounds [(lo | None, hi | None)] by HiGHS through highspy, with
+    the result fields of scipy's ``linprog`` that the LPs here read (status 0 when optimal, x,
+    fun, message, ineqlin.marginals: HiGHS's row duals, as scipy's ``method="highs"`` returns
+    them). The same solver as scipy's without its input checks, which cost about two thirds of
+    each of these small LPs."""
+    import highspy
+    from scipy import sparse
 
-    return linprog(c, A_ub=A, b_ub=b, bounds=bounds, method="highs")
+    inf = highspy.kHighsInf
+    Ac = sparse.csc_matrix(A)
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = len(c), Ac.shape[0]
+    lp.col_cost_ = np.asarray(c, dtype=float)
+    lp.col_lower_ = np.array([-inf if lo is None else lo for lo, _ in bounds], dtype=float)
+    lp.col_upper_ = np.array([inf if hi is None else hi for _, hi in bounds], dtype=float)
+    lp.row_lower_ = np.full(Ac.shape[0], -inf)
+    lp.row_upper_ = np.asarray(b, dtype=float)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = Ac.indptr
+    lp.a_matrix_.index_ = Ac.indices
+    lp.a_matrix_.value_ = Ac.data
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.passModel(lp)
+    h.run()
+    status = h.getModelStatus()
+    ok = status == highspy.HighsModelStatus.kOptimal
+    sol = h.getSolution()
+    return SimpleNamespace(
+        status=0 if ok else 2,
+        x=np.array(sol.col_value) if ok else None,
+        fun=float(h.getInfo().objective_function_value),
+        message=h.modelStatusToString(status),
+        ineqlin=SimpleNamespace(marginals=np.array(sol.row_dual)),
+    )
 
 
 BLOCK_CHUNK = 100
