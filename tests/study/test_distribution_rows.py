@@ -8,7 +8,6 @@ one reference have the same object motion), and the closed loop's verdicts.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -22,22 +21,9 @@ from dualarm.study.distribution_rows import distribution_rows, with_distribution
 
 
 @pytest.fixture(scope="module")
-def other_robot():
+def other_robot(long_arms):
     """Longer, lighter arms with their own torque limits and goal (not the defaults)."""
-    sc = load_scenario("paper")
-    arms = tuple(
-        dataclasses.replace(
-            a,
-            link_lengths=(1.0, 0.6, 0.2),
-            link_com=(0.5, 0.3, 0.1),
-            link_masses=(2.0, 1.0, 0.5),
-            torque_max=(25.0, 25.0, 25.0),
-        )
-        for a in sc.arms
-    )
-    return sc.replace(
-        name="long-arms", arms=arms, task=dataclasses.replace(sc.task, goal=(1.2, 1.9, 0.4))
-    )
+    return long_arms
 
 
 @pytest.fixture(scope="module")

@@ -164,24 +164,12 @@ def test_free_optimal_beats_topp_and_meets_its_own_optimum(paper):
 
 
 @pytest.mark.slow
-def test_free_optimal_on_long_arms(paper):
-    """The long-arms robot of tests/study/test_distribution_rows.py (1.0/0.6/0.2 m links, 25 N m
+def test_free_optimal_on_long_arms(long_arms):
+    """The long-arms robot (tests/conftest.py: 1.0/0.6/0.2 m links, 25 N m
     motors, goal (1.2, 1.9, 0.4)) with optimal: verified, faster than its straight-path bound
     with optimal, within 2 % of its own OCP optimum (measured 0.67587 s against 0.67536 s; topp
     0.71900 s, straight bound 0.69513 s)."""
-    arms = tuple(
-        dataclasses.replace(
-            a,
-            link_lengths=(1.0, 0.6, 0.2),
-            link_com=(0.5, 0.3, 0.1),
-            link_masses=(2.0, 1.0, 0.5),
-            torque_max=(25.0, 25.0, 25.0),
-        )
-        for a in paper.arms
-    )
-    sc = paper.replace(
-        name="long-arms", arms=arms, task=dataclasses.replace(paper.task, goal=(1.2, 1.9, 0.4))
-    )
+    sc = long_arms
     res = dualarm.optimize(with_optimal(sc), "free")
     d = res.details
     assert res.feasible and res.duration < d["ocp"]["bound_duration"]
