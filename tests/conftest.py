@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import pytest
 
 import dualarm
+
+# The free OCP's per-point functions run as CasADi SX in the suite (the same answers to the bit,
+# tests/plan/kinds/free/test_ocp_compiled.py checks the compiled ones): compiling a C library for
+# each of the suite's OCP sizes would cost a fresh clone about 30 s of gcc.
+os.environ.setdefault("DUALARM_OCP_COMPILE", "0")
 
 
 @pytest.fixture(scope="session")

@@ -182,6 +182,7 @@ def test_reference_torque_is_inverse_dynamics_on_the_ideal_plant(paper, paper_sy
     assert _gap(kern, ref, "z") < 1e-9
 
 
+@pytest.mark.slow
 def test_reference_lyapunov_function_does_not_increase(paper_from_error):
     _, _, ref = paper_from_error
     V = ref.V
@@ -256,6 +257,7 @@ def test_kernel_matches_reference_with_a_5ms_controller(digital_paper):
     assert _gap(kern, ref, "wrench") < 1e-5
 
 
+@pytest.mark.slow
 def test_reference_raises_where_the_kernel_stops_at_the_workspace(paper):
     far = polynomial_trajectory("quintic", paper.task.start, [3.0, 1.85, 0.0], 0.5)
     kern = simulate(paper, far)

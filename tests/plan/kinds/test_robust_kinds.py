@@ -101,6 +101,7 @@ def test_robust_topp_json_certificate_and_validation(topp12):
     assert sh["nominal_margins"] == sorted(sh["nominal_margins"])  # the hardest first
 
 
+@pytest.mark.slow
 def test_the_shape_does_not_depend_on_the_training_plants():
     sc = _small(6, validation=0)
     a = optimize(sc, "topp", robust=True, options=CHEAP)
@@ -117,6 +118,7 @@ def test_the_shape_does_not_depend_on_the_training_plants():
         assert np.all(plants.evaluate([res.reference]).feasible)
 
 
+@pytest.mark.slow
 def test_cli_robust_topp_same_seed_same_answer_and_export(topp12, tmp_path):
     sc, res = topp12
     path = tmp_path / "u.toml"
