@@ -167,6 +167,7 @@ def test_reference_rejects_a_bad_end_time(paper):
 
 
 # ---- the twin on its own ------------------------------------------------------------------------
+@pytest.mark.slow
 def test_reference_torque_is_inverse_dynamics_on_the_ideal_plant(paper, paper_system):
     tr = task_trajectory(paper, "quintic", 1.0)
     ref = simulate_reference(paper, tr, t_end=0.2, atol=1e-10)  # the worst error is at 0.09 s
@@ -215,6 +216,7 @@ def test_kernel_matches_reference_on_realistic_without_noise(quiet_realistic):
     assert _gap(kern, ref, "V") < 1e-9  # measured 6e-14 J
 
 
+@pytest.mark.slow
 def test_kernel_matches_reference_on_the_ideal_plant_continuous(paper_from_error):
     kern, fine, ref = paper_from_error
     assert len(kern.t) == len(ref.t) == 601
@@ -245,6 +247,7 @@ def test_kernel_matches_reference_with_noise(noisy_realistic):
     assert _gap(kern, ref, "V") < 1e-9
 
 
+@pytest.mark.slow
 def test_kernel_matches_reference_with_a_5ms_controller(digital_paper):
     kern, ref = digital_paper
     # torque held over 5 samples in both (exact, by construction in the twin)

@@ -53,6 +53,7 @@ def _feasible(sc, tr):
     return rollout_margins(simulate(sc, tr)).feasible
 
 
+@pytest.mark.slow
 def test_robust_topp_holds_on_every_training_plant_and_is_tight(topp12):
     sc, res = topp12
     r = res.robust

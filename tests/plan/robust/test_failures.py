@@ -5,6 +5,7 @@ import json
 from importlib import resources
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from dualarm.cli import app
@@ -89,6 +90,7 @@ def test_cli_robust_failure_counts_the_plants_and_says_no_duration_helps(tmp_pat
     assert all(len(v["initial_error"]) == 3 for v in fails["drawn"].values())
 
 
+@pytest.mark.slow
 def test_cli_robust_topp_failure_names_the_plants(tmp_path):
     path = _kick_scenario(tmp_path)
     r = runner.invoke(app, ["optimize", "--scenario", str(path), "-t", "topp", "--robust"])
