@@ -143,6 +143,31 @@ def test_noise_sequence_is_a_prefix_stable_function_of_the_seed():
     assert not np.any(other == long[:10])
 
 
+def test_noise_kept_between_runs_equals_a_fresh_draw(monkeypatch):
+    """The kept standard normals (plant_batch._standard_normals) are the generator's own
+    stream: short then long, long then short, and after the cache has dropped a seed."""
+    from dualarm.sim import plant_batch as pb
+
+    p = dataclasses.replace(dualarm.load_scenario("realistic").plant, noise_seed=12345)
+
+    def fresh(n: int) -> np.ndarray:
+        rng = np.random.default_rng(p.noise_seed)
+        blocks = -(-n // pb.NOISE_BLOCK)
+        raw = np.concatenate([rng.standard_normal((pb.NOISE_BLOCK, 12)) for _ in range(blocks)])
+        scale = np.r_[np.full(6, p.joint_angle_noise), np.full(6, p.joint_velocity_noise)]
+        return raw[:n] * scale
+
+    for n in (700, 3000, 1024, 5000):
+        np.testing.assert_array_equal(noise_sequence(p, n), fresh(n))
+    monkeypatch.setattr(pb, "NOISE_CACHE_BYTES", 1)  # keeps one seed only
+    for seed in (1, 2, 12345):
+        noise_sequence(dataclasses.replace(p, noise_seed=seed), 2500)
+    assert list(pb._DRAWN) == [12345]
+    np.testing.assert_array_equal(noise_sequence(p, 4100), fresh(4100))
+    noise_sequence(p, 10)[:] = 0.0  # a caller's copy: the kept draws are untouched
+    np.testing.assert_array_equal(noise_sequence(p, 10), fresh(10))
+
+
 def test_same_seed_same_rollout_other_seed_other_rollout():
     sc = dualarm.load_scenario("realistic")
     tr = task_trajectory(sc, "quintic", 1.5)

@@ -9,6 +9,8 @@ Units: m, rad, s, kg, N m.
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -27,6 +29,35 @@ if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop
 
 NOISE_BLOCK = 1024
+"""Rows of measurement noise drawn at a time: a sequence grows by whole blocks."""
+NOISE_CACHE_BYTES = 64 * 2**20
+"""Standard-normal draws kept across runs (least recently used seed out first): the robust
+search runs the same plants at many durations."""
+
+_DRAWN: OrderedDict[int, tuple[np.random.Generator, np.ndarray]] = OrderedDict()
+_DRAWN_LOCK = threading.Lock()
+_drawn_bytes = 0
+
+
+def _standard_normals(seed: int, n_blocks: int) -> np.ndarray:
+    """(n_blocks NOISE_BLOCK, 12) read-only: the first n_blocks blocks of ``seed``'s stream of
+    standard normals, each block one ``standard_normal((NOISE_BLOCK, 12))`` draw in turn, kept
+    (with the generator, to draw on) for the next call."""
+    global _drawn_bytes
+    with _DRAWN_LOCK:
+        entry = _DRAWN.pop(seed, None)
+        rng, raw = entry if entry is not None else (np.random.default_rng(seed), None)
+        have = 0 if raw is None else len(raw) // NOISE_BLOCK
+        if have < n_blocks:
+            more = [rng.standard_normal((NOISE_BLOCK, 12)) for _ in range(n_blocks - have)]
+            _drawn_bytes -= 0 if raw is None else raw.nbytes
+            raw = np.concatenate(more if raw is None else [raw, *more])
+            raw.flags.writeable = False
+            _drawn_bytes += raw.nbytes
+        _DRAWN[seed] = (rng, raw)
+        while _drawn_bytes > NOISE_CACHE_BYTES and len(_DRAWN) > 1:
+            _drawn_bytes -= _DRAWN.popitem(last=False)[1][1].nbytes
+    return raw[: n_blocks * NOISE_BLOCK]
 
 
 def noise_sequence(plant: PlantParams, n_samples: int) -> np.ndarray:
@@ -37,8 +68,7 @@ def noise_sequence(plant: PlantParams, n_samples: int) -> np.ndarray:
     every candidate duration sees the same noise (common random numbers).
     """
     n_blocks = max(1, -(-int(n_samples) // NOISE_BLOCK))
-    rng = np.random.default_rng(plant.noise_seed)
-    raw = np.concatenate([rng.standard_normal((NOISE_BLOCK, 12)) for _ in range(n_blocks)])
+    raw = _standard_normals(int(plant.noise_seed), n_blocks)
     scale = np.concatenate(
         [np.full(6, plant.joint_angle_noise), np.full(6, plant.joint_velocity_noise)]
     )

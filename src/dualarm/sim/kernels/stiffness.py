@@ -57,33 +57,50 @@ def loop_rhs(geo, dyn_c, dyn_p, fric, gains, tol, z, zd, zr, zrd, zrdd, tau, con
     return 0 if det > 0.0 else 4
 
 
+@njit(cache=CACHE, error_model="numpy")
+def _jacobian(geo, dyn_c, dyn_p, fric, gains, tol, z, zd, continuous, jac):
+    """Fill jac (6, 6) as :func:`loop_jacobian` does; False where a pose is unreachable."""
+    zero = np.zeros(3)
+    zr = z.copy()
+    tau = np.zeros(6)
+    zdd = np.empty(3)
+    # the torque held by a digital controller: its command at this state
+    if loop_rhs(geo, dyn_c, dyn_p, fric, gains, tol, zr, zd, zr, zero, zero, tau, True, zdd) != 0:
+        return False
+    y0 = np.concatenate((zr, zd))
+    jac[:] = 0.0
+    for a in range(3):
+        jac[a, 3 + a] = 1.0
+    plus = np.empty(3)
+    held = np.empty(6)
+    for c in range(6):
+        h = RELATIVE_STEP * max(1.0, abs(y0[c]))
+        for sign in (1.0, -1.0):
+            y = y0.copy()
+            y[c] += sign * h
+            held[:] = tau
+            st = loop_rhs(
+                geo, dyn_c, dyn_p, fric, gains, tol, y[:3], y[3:], zr, zero, zero, held,
+                continuous, zdd,
+            )  # fmt: skip
+            if st != 0:
+                return False
+            if sign > 0.0:
+                plus[:] = zdd
+        for a in range(3):
+            jac[3 + a, c] = (plus[a] - zdd[a]) / (2.0 * h)
+    return True
+
+
 def loop_jacobian(
     args: tuple, z: np.ndarray, zd: np.ndarray, continuous: bool
 ) -> np.ndarray | None:
     """(6, 6) Jacobian of d/dt (z, ż) at (z, ż) with z_ref resting at z, or None where the pose is
     unreachable. ``args`` = (geo, dyn_c, dyn_p, fric, gains, singular tolerance)."""
-    zero = np.zeros(3)
-    zr = np.array(z, dtype=float)
-    tau = np.zeros(6)
-    zdd = np.empty(3)
-    # the torque held by a digital controller: its command at this state
-    if loop_rhs(*args, zr, np.asarray(zd, float), zr, zero, zero, tau, True, zdd) != 0:
-        return None
-    y0 = np.concatenate([zr, np.asarray(zd, float)])
-    jac = np.zeros((6, 6))
-    jac[:3, 3:] = np.eye(3)
-    for c in range(6):
-        h = RELATIVE_STEP * max(1.0, abs(y0[c]))
-        rows = []
-        for sign in (1.0, -1.0):
-            y = y0.copy()
-            y[c] += sign * h
-            held = tau.copy()
-            if loop_rhs(*args, y[:3], y[3:], zr, zero, zero, held, continuous, zdd) != 0:
-                return None
-            rows.append(zdd.copy())
-        jac[3:, c] = (rows[0] - rows[1]) / (2.0 * h)
-    return jac
+    jac = np.empty((6, 6))
+    z = np.array(z, dtype=float)
+    zd = np.array(zd, dtype=float)
+    return jac if _jacobian(*args, z, zd, bool(continuous), jac) else None
 
 
 def fastest_mode(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
