@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test test-all lint bench bench-quick bench-robust clean
+.PHONY: demo test test-fast test-all lint bench bench-quick bench-robust clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,11 @@ test: $(VENV)/.dev-installed
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/python -m pytest -m "not slow"
+
+# The edit loop (under 90 s): ruff and the checks of under about a second each.
+test-fast: $(VENV)/.dev-installed
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/python -m pytest -q -m "not slow and not medium"
 
 # The whole suite, the long checks marked `slow` included.
 test-all: $(VENV)/.dev-installed

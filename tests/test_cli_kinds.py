@@ -48,6 +48,7 @@ def test_optimize_spline_on_a_second_robot(tmp_path):
     assert d["history"] and d["details"]["control_points"][:3] == [0.0, 0.0, 0.0]
 
 
+@pytest.mark.medium
 def test_simulate_and_animate_a_topp_reference(tmp_path):
     js = tmp_path / "sim.json"
     r = run("simulate", "-t", "topp", "-T", "1.3", "--json", js)
@@ -85,6 +86,7 @@ def test_free_without_its_planner_exits_2(tmp_path):
     assert not (tmp_path / "o").exists()  # refused before any work
 
 
+@pytest.mark.medium
 def test_reproduce_fastest_kinds_table(tmp_path):
     out = tmp_path / "out"
     r = run("reproduce", "-s", "paper", "--kinds", "topp", "--no-distribution", "--out", out)

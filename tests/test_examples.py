@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 import dualarm
@@ -13,6 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "long_forearm.toml"
 
 
+@pytest.mark.medium
 def test_quickstart_runs():
     r = subprocess.run(
         [sys.executable, str(ROOT / "examples" / "quickstart.py"), str(EXAMPLE)],

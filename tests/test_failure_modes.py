@@ -164,6 +164,7 @@ def test_debug_shows_traceback_and_keeps_exit_2(tmp_path):
     assert r.stderr.strip().splitlines()[-1].startswith("dualarm: error: --duration must be")
 
 
+@pytest.mark.medium
 def test_interrupt_exits_130_and_leaves_no_partial_files(tmp_path):
     out = tmp_path / "out"
     env = {**os.environ, "MPLBACKEND": "Agg"}

@@ -20,6 +20,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 LAYERS = {
@@ -139,6 +141,7 @@ def layer_violations(src: Path) -> list[str]:
     return problems
 
 
+@pytest.mark.medium
 def test_the_source_keeps_the_layer_rules() -> None:
     assert layer_violations(SRC) == []
 

@@ -97,6 +97,7 @@ def test_grasp_points_on_the_object_boundary(tmp_path, point, ok):
         one_line(["scenario", "check", f], 2, "arms[0].grasp_point", "boundary", "0.3 x 0.2 m")
 
 
+@pytest.mark.medium
 def test_wide_duration_bounds(tmp_path):
     # before: bisect ran for minutes; the GA landed 10 % high without a word
     f = variant(tmp_path, "duration_bounds = [0.5, 10.0]", "duration_bounds = [0.2, 1e5]")

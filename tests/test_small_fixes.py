@@ -36,6 +36,7 @@ def test_the_papers_tf_only_beside_the_papers_robot(paper):
     assert paper_duration(renamed, "quintic") == PAPER_TF["quintic"]
 
 
+@pytest.mark.medium
 def test_plots_carry_scenario_kind_and_method(tmp_path):
     r = runner.invoke(app, ["optimize", "-t", "cubic", "-m", "exact", "--plots", str(tmp_path)])
     assert r.exit_code == 0, r.output

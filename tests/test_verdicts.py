@@ -57,6 +57,7 @@ def heavy(vmax: float):
     return sc.replace(arms=arms, object=obj, optimizer=opt)
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("kind", ["cubic", "quintic"])
 @pytest.mark.parametrize("vmax", [0.5, 1.0])
 def test_exact_optimum_is_never_contradicted_by_its_margins(kind, vmax):

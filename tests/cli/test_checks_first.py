@@ -34,6 +34,7 @@ def weak(tmp_path_factory):
         ["bound"],
     ],
 )
+@pytest.mark.medium
 def test_a_weak_robot_is_named_the_same_way_everywhere(weak, args):
     cmd = [*args, str(weak)] if args[0] == "scenario" else [*args, "-s", str(weak)]
     r = runner.invoke(app, cmd)
@@ -72,6 +73,7 @@ def test_output_paths_are_checked_before_the_plan(args, needle):
     assert len(err.splitlines()) == 1 and needle in err, err
 
 
+@pytest.mark.medium
 def test_a_plots_directory_is_created_and_no_probe_is_left(tmp_path):
     out = tmp_path / "figs"
     r = runner.invoke(app, ["optimize", "-m", "exact", "--loop", "open", "--plots", str(out)])

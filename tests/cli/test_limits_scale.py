@@ -48,6 +48,7 @@ def test_bound_plans_to_the_fraction(tmp_path):
     assert d["full_limits"]["margins"]["joint_velocity"] >= 0.5 - 1e-6
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("value", ["0", "-0.5", "1.01", "nan", "inf"])
 @pytest.mark.parametrize("cmd", [["optimize", "-m", "exact"], ["bound"]])
 @pytest.mark.parametrize("flag", ["--torque-scale", "--velocity-scale"])

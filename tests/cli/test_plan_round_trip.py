@@ -24,6 +24,7 @@ def run(*args: str):
     return runner.invoke(app, list(args))
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("kind,method", [("quintic", "bisect"), ("topp", "lp")])
 def test_optimize_export_then_simulate_reference(tmp_path, kind, method):
     plan, res, sim = tmp_path / "plan.csv", tmp_path / "res.json", tmp_path / "sim.json"
@@ -43,6 +44,7 @@ def test_optimize_export_then_simulate_reference(tmp_path, kind, method):
     assert "q_1_1" in header and "tau_2_3" in header and "q11" not in header
 
 
+@pytest.mark.medium
 def test_robustness_re_checks_a_plan_as_it_is(tmp_path):
     plan, res = tmp_path / "plan.csv", tmp_path / "res.json"
     r = run("optimize", "-t", "quintic", "-m", "bisect", "--export", str(plan), "--json", str(res))

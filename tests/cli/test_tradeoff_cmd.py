@@ -33,6 +33,7 @@ def test_bad_input_is_one_line_and_exit_2(args, words):
     assert len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.medium
 def test_small_quintic_front_writes_its_files(tmp_path):
     out = tmp_path / "front"
     js = tmp_path / "front.json"

@@ -130,6 +130,7 @@ def test_mass_matrix_spd_and_hdot_minus_2c_skew(paper, i):
 
 
 # ---- energy -----------------------------------------------------------------------------------
+@pytest.mark.medium
 @pytest.mark.parametrize("i", [0, 1])
 def test_free_motion_conserves_energy(paper, i):
     arm = _arm(paper, i)

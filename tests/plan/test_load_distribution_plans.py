@@ -41,6 +41,7 @@ def bound(paper_optimal):
     return time_optimal_bound(paper_optimal)
 
 
+@pytest.mark.medium
 def test_bound_with_the_distribution_free(bound):
     # 0.5 %: the goal against the independent 0.7157 s (400-point TOPP-RA, HiGHS); ours
     # is re-checked on 20001 samples and shrunk where collocation overshoots between points
@@ -49,6 +50,7 @@ def test_bound_with_the_distribution_free(bound):
     assert bound.to_dict()["load_distribution"] == "optimal"
 
 
+@pytest.mark.medium
 def test_exact_and_bisect_agree_on_the_ideal_plant(paper_optimal):
     ex = dualarm.optimize(paper_optimal, "quintic", "exact")
     bi = dualarm.optimize(paper_optimal, "quintic", "bisect")
@@ -62,6 +64,7 @@ def test_exact_and_bisect_agree_on_the_ideal_plant(paper_optimal):
     assert ex.duration < 0.65 * mn.duration  # 1.0076 s against 1.6210 s
 
 
+@pytest.mark.medium
 def test_topp_with_the_distribution_free_is_verified(paper_optimal, bound):
     res = dualarm.optimize(paper_optimal, "topp")
     assert res.feasible and res.load_distribution == "optimal"
@@ -84,6 +87,7 @@ def test_min_norm_cannot_hold_the_object_and_says_so(tmp_path):
     assert out.exit_code == 1 and "grasp tangential force of arm 2" in out.output
 
 
+@pytest.mark.medium
 def test_cli_optimize_json_names_the_distribution(tmp_path):
     sc = _optimal(load_scenario("paper"))
     f = tmp_path / "opt.toml"

@@ -41,6 +41,7 @@ def test_box_corners():
     assert box_corners is scene.box_corners  # drawn in report.scene, importable from here
 
 
+@pytest.mark.medium
 def test_animate_gif(tmp_path, paper_system, short_rollout):
     path = tmp_path / "anim.gif"
     out = animate(paper_system, short_rollout, path, fps=25, dpi=40)

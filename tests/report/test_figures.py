@@ -32,6 +32,7 @@ def _check_png(path, min_w=300, min_h=200):
     assert w <= 4000 and h <= 4000
 
 
+@pytest.mark.medium
 def test_rollout_figures(tmp_path, short_rollout):
     binding = {"kind": "torque", "arm": 2, "joint": 1, "time": 0.2, "value": -29.9, "limit": 30.0}
     out = tmp_path / "figs"
@@ -43,6 +44,7 @@ def test_rollout_figures(tmp_path, short_rollout):
     assert sorted(p.name for p in out.iterdir()) == sorted(Path(p).name for p in paths)
 
 
+@pytest.mark.medium
 def test_rollout_figures_saturation_and_limits(tmp_path, realistic_rollout):
     ro = realistic_rollout
     assert np.any(ro.tau != ro.tau_applied)  # the dashed "applied" branch is exercised
@@ -151,6 +153,7 @@ def _history(n=8):
     ]
 
 
+@pytest.mark.medium
 def test_convergence_figure(tmp_path):
     p = convergence_figure(_history(), tmp_path / "conv.png", title="GA", dpi=50)
     _check_png(p)

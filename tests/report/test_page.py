@@ -78,6 +78,7 @@ def _check_screenshot(path: Path, min_colored: int = 2000) -> None:
     assert colored > min_colored, "no plot drawn in the screenshot"
 
 
+@pytest.mark.medium
 def test_optimize_plots_page_in_browser(tmp_path, browser):
     out = tmp_path / "plots"
     res = CliRunner().invoke(
@@ -102,6 +103,7 @@ def test_optimize_plots_page_in_browser(tmp_path, browser):
     _check_screenshot(tmp_path / "shot.png")
 
 
+@pytest.mark.medium
 def test_sweep_page_in_browser(tmp_path, browser):
     rows = []
     for i, (m, g) in enumerate((m, g) for m in (1.0, 2.0) for g in (0.9, 1.1)):

@@ -24,6 +24,7 @@ def test_phase_plane_figure(tmp_path):
         phase_plane_figure({"bad": (s, s[:-1])}, tmp_path / "x.png")
 
 
+@pytest.mark.medium
 def test_torque_limits_figure(tmp_path, short_rollout):
     b = {"kind": "torque", "arm": 2, "joint": 1, "time": 0.2, "value": 31.0, "limit": 30.0}
     p = torque_limits_figure(short_rollout, tmp_path / "tau.png", binding=b)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from dualarm.report import sweep_figures as sf
@@ -51,6 +52,7 @@ def test_cell_edges_are_midpoints_linear_or_geometric():
     assert sf._levels([{"c": "b"}, {"c": "a"}], "c") == ["b", "a"]  # the spec's order
 
 
+@pytest.mark.medium
 def test_a_workspace_map_with_the_arms(tmp_path, paper_system):
     rows = rows_2d(np.linspace(0.4, 1.4, 5).tolist(), np.linspace(1.2, 2.0, 4).tolist())
     (path,) = sf.sweep_figures(rows, ["task.goal[0]", "task.goal[1]"], ["cubic", "quintic"],
@@ -60,6 +62,7 @@ def test_a_workspace_map_with_the_arms(tmp_path, paper_system):
         assert im.size[0] > im.size[1] > 300
 
 
+@pytest.mark.medium
 def test_one_axis_gives_lines_and_extra_axes_one_map_each(tmp_path):
     one = [
         {"object.mass": m, "trajectory": "quintic", "status": s, "duration": d}

@@ -91,6 +91,7 @@ def _assert_same(batch, singles, label):
                 np.testing.assert_array_equal(rec[k][b], rec1[k][0], f"{label} {k} rollout {b}")
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("name", list(_scenarios()))
 @pytest.mark.parametrize("stop", [False, True])
 def test_lane_kernel_is_the_scalar_kernel_bit_for_bit(name, stop):

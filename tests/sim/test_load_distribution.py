@@ -107,6 +107,7 @@ def test_kernel_and_twin_agree_with_the_distribution():
     assert np.abs(kern.wrench - ref.wrench).max() < 1e-5
 
 
+@pytest.mark.medium
 def test_kernel_grasp_margins_equal_the_recorded_ones():
     sc = load_scenario("paper").replace(grasp=GRASP)
     loop = ClosedLoop(_optimal(sc, GRASP))

@@ -115,6 +115,7 @@ def test_zero_rotor_robot_needs_and_gets_substeps(zero_rotor):
     assert np.abs(auto.e_p).max() < 1e-9  # exact tracking on the ideal plant (measured 4e-12)
 
 
+@pytest.mark.medium
 def test_zero_rotor_bisect_equals_the_exact_optimum(zero_rotor):
     bisect = dualarm.optimize(zero_rotor, trajectory="quintic", method="bisect")
     exact = dualarm.optimize(zero_rotor, trajectory="quintic", method="exact", loop="open")

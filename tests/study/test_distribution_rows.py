@@ -31,6 +31,7 @@ def case(other_robot):
     return run_distribution_case(other_robot, ("quintic",))
 
 
+@pytest.mark.medium
 def test_both_distributions_are_planned_and_verified(case, other_robot):
     mn, op = case.results["min_norm"]["quintic"], case.results["optimal"]["quintic"]
     assert mn.load_distribution == "min_norm" and op.load_distribution == "optimal"
@@ -57,6 +58,7 @@ def test_one_reference_two_distributions_same_motion(case):
     assert peak["optimal"] <= 1.0 + 1e-9 < peak["min_norm"]
 
 
+@pytest.mark.medium
 def test_written_tables_json_and_figures(case, tmp_path):
     files = write_study([], tmp_path, {"seed": 0}, distribution=[case])
     names = {p.name for p in files}
@@ -73,6 +75,7 @@ def test_written_tables_json_and_figures(case, tmp_path):
     assert "Load distribution" in (tmp_path / "summary.md").read_text()
 
 
+@pytest.mark.medium
 def test_contact_figure_draws_the_grasp_limits(tmp_path):
     from dualarm.report.figures import _FIGURES, _limits, rollout_figures
     from dualarm.trajectory import task_trajectory

@@ -55,6 +55,7 @@ def test_free_without_its_planner_is_a_clear_error(paper):
         dualarm.optimize(paper, trajectory="free")
 
 
+@pytest.mark.medium
 def test_polynomial_json_keys_are_unchanged(paper):
     d = dualarm.optimize(paper, trajectory="quintic", method="exact").to_dict()
     assert set(d) == POLY_KEYS and len(d["coefficients"]["x"]) == 6
@@ -63,6 +64,7 @@ def test_polynomial_json_keys_are_unchanged(paper):
     assert dualarm.optimize(paper, "cubic", "bisect").method == "bisect"
 
 
+@pytest.mark.medium
 def test_api_topp_json_and_reference_for_a_duration(paper):
     res = dualarm.optimize(paper, trajectory="topp")
     d = json.loads(json.dumps(res.to_dict()))

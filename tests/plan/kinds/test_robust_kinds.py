@@ -69,6 +69,7 @@ def test_robust_topp_holds_on_every_training_plant_and_is_tight(topp12):
     assert not _feasible(sc if nominal_binds else variants[r.binding_index], faster)
 
 
+@pytest.mark.medium
 def test_robust_topp_is_no_faster_than_the_nominal_topp(topp12):
     sc, res = topp12
     nominal = optimize(sc, "topp", options=dict(get_kind("topp").robust_options))
@@ -137,6 +138,7 @@ def test_cli_robust_topp_same_seed_same_answer_and_export(topp12, tmp_path):
     assert d["robust"]["binding_sample"] == jsonable(res.robust.binding_sample)
 
 
+@pytest.mark.medium
 def test_robust_spline_holds_on_every_training_plant():
     sc = _small(validation=0)
     res = optimize(sc, "spline", robust=True, seed=3, options={"shaping": 1, "budget": 60})

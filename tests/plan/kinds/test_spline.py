@@ -29,6 +29,7 @@ def _feasible(sc, tr, loop):
     return rollout_margins(simulate(sc, tr, closed_loop=loop)).feasible
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("name", ["paper", str(EXAMPLE)])
 def test_feasible_tight_and_above_the_bound(name):
     sc = load_scenario(name)
@@ -48,6 +49,7 @@ def test_feasible_tight_and_above_the_bound(name):
     np.testing.assert_allclose(rebuilt(t), res.reference(t), atol=1e-12)
 
 
+@pytest.mark.medium
 def test_same_seed_same_result_other_seed_other_search(paper):
     loop = ClosedLoop(paper)
     a = spline_plan(paper, closed_loops=loop, seed=5, budget=60, popsize=6)

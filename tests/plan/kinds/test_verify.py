@@ -122,6 +122,7 @@ def test_the_first_plan_failing_is_the_answer(paper):
         make_executable(planner, ClosedLoop(paper), kind="lp")
 
 
+@pytest.mark.medium
 def test_several_plants_take_the_worst(paper):
     """Two plants (the model itself and a 30 % heavier object): the answer holds on both and
     is no faster than on the harder plant alone."""

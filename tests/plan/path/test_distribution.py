@@ -343,6 +343,7 @@ def test_shrunk_limits_along_s_are_honoured(paper, system):
 
 
 # -------------------------------------------------------------------------- polynomial laws
+@pytest.mark.medium
 @pytest.mark.parametrize("kind", ["cubic", "quintic"])
 def test_polynomial_optimum(paper, system, kind):
     """min_norm equals PathProfile's exact optimum (1e-9 relative: the same G̃, D, V and the

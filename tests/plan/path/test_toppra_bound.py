@@ -79,6 +79,7 @@ def test_coefficients_match_python_model(paper):
 # --------------------------------------------------------------------------- the bound on paper
 
 
+@pytest.mark.medium
 def test_bound_below_polynomial_optima(paper, bound):
     """No time-scaling of the same path is faster than the time-optimal one: the bound lies
     below the cubic and quintic optima, open loop (exact) and closed loop (bisection)."""

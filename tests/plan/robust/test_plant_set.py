@@ -16,6 +16,7 @@ from dualarm.sim import ClosedLoop
 from dualarm.trajectory import task_trajectory
 
 
+@pytest.mark.medium
 def test_batched_evaluation_equals_one_run_per_plant():
     sc = dualarm.load_scenario("uncertain")
     ps = PlantSet(sc, 9)

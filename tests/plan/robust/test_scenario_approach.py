@@ -140,6 +140,7 @@ def test_epsilon_formula():
         certified_epsilon(0, 0.9)
 
 
+@pytest.mark.medium
 def test_certificate_holds_for_the_search_answer():
     # Plant thresholds iid U(1, 2): a fresh plant violates at T with probability 2 - T, so the
     # violation probability of the answer is V = 2 - T*. The certificate says
@@ -200,6 +201,7 @@ def test_plant_set_evaluate_equals_one_simulation_per_plant():
             assert pm.feasible[c, p] == m.feasible
 
 
+@pytest.mark.medium
 def test_robust_answer_holds_on_every_training_plant(robust10):
     sc, res = robust10
     r = res.robust
@@ -213,6 +215,7 @@ def test_robust_answer_holds_on_every_training_plant(robust10):
     assert r.monotone and r.binding_sample["object_mass_scale"] > 1.0
 
 
+@pytest.mark.medium
 def test_robust_is_no_faster_than_nominal_and_equals_the_largest_plant_minimum(robust10):
     sc, res = robust10
     nominal = optimize(sc, "quintic", "bisect")
@@ -245,6 +248,7 @@ def test_robust_json_has_the_design_keys(robust10):
     assert set(r["binding_sample"]) == set(dataclasses.asdict(sc.plant))
 
 
+@pytest.mark.medium
 def test_same_seed_same_answer_other_seed_other_plants():
     a = optimize(_small(3, 0), "quintic", "bisect", robust=True, tol=1e-4)
     b = optimize(_small(3, 0), "quintic", "bisect", robust=True, tol=1e-4)
@@ -291,6 +295,7 @@ def test_cli_refuses_what_cannot_be_robust(tmp_path):
     )
 
 
+@pytest.mark.medium
 def test_cli_robust_optimize_and_robustness(tmp_path):
     path = tmp_path / "u.toml"
     path.write_text(dumps_scenario(_small(3, 8)))
@@ -314,6 +319,7 @@ def test_cli_robust_optimize_and_robustness(tmp_path):
     assert len(m["worst_samples"]) == 5 and "worst samples" in r.stdout
 
 
+@pytest.mark.medium
 def test_reproduce_rows_and_figures_of_a_robust_case(robust10, tmp_path):
     from dualarm.study import RobustCase, robust_figures, robust_rows
 

@@ -58,6 +58,7 @@ def test_exact_binding_point(exact_optima):
     assert abs(exact_optima["quintic"].binding.value) == pytest.approx(30.0, rel=1e-9)
 
 
+@pytest.mark.medium
 def test_exact_is_exact_on_a_fine_grid(paper, exact_optima):
     # Re-check on 200001 points with the numpy model: within the limit to 1e-9 N m at T*,
     # violated at T* (1 - 1e-6).
@@ -71,6 +72,7 @@ def test_exact_is_exact_on_a_fine_grid(paper, exact_optima):
             assert (peak <= 30 + 1e-9) == inside, (kind, T, peak)
 
 
+@pytest.mark.medium
 @pytest.mark.parametrize("kind", ["cubic", "quintic"])
 def test_ga_close_to_bisection(paper, closed_bisect, kind):
     # The paper's GA (30 x 20) with adaptive feasible mutation: within 1 % of the optimum.

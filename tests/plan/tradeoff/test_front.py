@@ -18,6 +18,7 @@ def jerk_front(paper):
     return tradeoff_front(paper, "spline", "jerk", span=(1.0, 1.2, 3), budget=20, plan_budget=150)
 
 
+@pytest.mark.medium
 def test_small_jerk_front_is_feasible_and_beats_the_stretch(jerk_front):
     f = jerk_front
     assert len(f.points) == 3
@@ -61,6 +62,7 @@ def test_dominance_and_hypervolume():
     assert hypervolume(np.array([[5.0, 1.0]]), np.zeros(2), np.array([4.0, 6.0])) == 0.0
 
 
+@pytest.mark.medium
 def test_pareto_search_reports_both_hypervolumes(paper, jerk_front):
     from dualarm.plan.tradeoff.pareto_search import compare_with_pareto_search
 

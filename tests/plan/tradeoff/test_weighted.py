@@ -10,6 +10,7 @@ from dualarm.cli import app
 from dualarm.plan.tradeoff.weighted import weighted_time_jerk
 
 
+@pytest.mark.medium
 def test_weighted_sum_is_a_feasible_slower_smoother_point(paper):
     r = weighted_time_jerk(paper, 1e-3, budget=40, plan_budget=150)
     d = r.details

@@ -67,6 +67,7 @@ def test_an_unreachable_goal_is_an_invalid_case_with_the_planners_error(paper):
     assert case.reason == " ".join(str(info.value).split()) and "out of reach" in case.reason
 
 
+@pytest.mark.medium
 def test_planning_a_case_equals_optimize(paper):
     s = make(
         [{"key": "object.mass", "values": [1.0, 9.0]}, {"key": "arms.torque_max", "values": [25.0]}]

@@ -19,6 +19,7 @@ def _spec(kinds):
     )
 
 
+@pytest.mark.medium
 def test_a_topp_sweep_row_uses_the_kinds_own_method():
     spec = _spec(["quintic", "topp"])
     assert spec.plan.method_for("topp") == "lp" and spec.plan.loop_for("topp") == "closed"

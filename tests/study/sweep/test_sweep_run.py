@@ -63,6 +63,7 @@ def results_only(rows):
     return [{k: v for k, v in r.items() if k != "wall_time"} for r in rows]
 
 
+@pytest.mark.medium
 def test_sweep_equals_direct_optimize_case_by_case(client, paper, tmp_path):
     s = exact_spec([1.0, 2.5, -1.0], [1.3, 3.3])
     res = sweep(s, client, out=tmp_path)
@@ -106,6 +107,7 @@ def test_sweep_equals_direct_optimize_case_by_case(client, paper, tmp_path):
     assert check_numbers(page_cells(tmp_path / "index.html"), summary) >= len(res.rows)
 
 
+@pytest.mark.medium
 def test_a_closed_loop_bisection_sweep_equals_optimize(client, paper):
     s = parse_sweep_spec(
         {
@@ -125,6 +127,7 @@ class StopSweepError(Exception):
     pass
 
 
+@pytest.mark.medium
 def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     s = exact_spec([1.0, 2.5, 4.0], [1.1, 1.2, 1.3], chunk=1, figures=False)  # 9 chunks
     full = sweep(s, client, out=tmp_path / "full")
@@ -162,6 +165,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     assert done.computed == 0 and done.reused == 18 and done.workers == 0
 
 
+@pytest.mark.medium
 def test_the_command_line_runs_a_sweep_on_its_own_cluster(tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(
@@ -178,6 +182,7 @@ def test_the_command_line_runs_a_sweep_on_its_own_cluster(tmp_path):
     assert r.exit_code == 0 and "0 computed, 3 reused" in r.stdout, r.output
 
 
+@pytest.mark.medium
 def test_workers_and_scheduler_are_checked(tmp_path, monkeypatch):
     from dualarm.study.sweep import run as sweep_run
 
@@ -200,6 +205,7 @@ def test_a_running_scheduler_by_its_address(client, tmp_path):
     assert client.status == "running"  # and is left running
 
 
+@pytest.mark.medium
 def test_a_killed_worker_loses_no_finished_case(client, tmp_path):
     """Last in the module: the nanny restarts the killed worker, but later tests need not
     wait for it."""

@@ -71,6 +71,7 @@ def test_a_bad_distribution_is_an_invalid_case():
     assert not case.valid and "uncertainty.object_mass_scale" in case.reason
 
 
+@pytest.mark.medium
 def test_a_robust_sweep_plans_each_case_on_its_own_set():
     s = make(
         [

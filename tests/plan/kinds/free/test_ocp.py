@@ -126,6 +126,7 @@ def test_hand_chained_derivatives_match_casadi(problem):
 # --------------------------------------------------------------------------- the plan on paper
 
 
+@pytest.mark.medium
 def test_brute_force_fine_grid(paper, planned):
     """Resampled on 20001 uniform times and evaluated with the numpy model, the answer stays
     inside every limit to 1e-3 relative (torque, velocity, joint angles, reach), and it is
@@ -199,6 +200,7 @@ def test_closed_loop_runs_the_reference(loop, planned):
     assert int(bm.status[0]) == 0
 
 
+@pytest.mark.medium
 def test_reduced_limits_warm_start(paper, loop, problem, planned):
     """A re-solve with 5 % smaller torque limits (no rebuild, warm-started from the previous
     answer; the sizes taken from the problem) is slower, respects the reduced limits on the
@@ -251,6 +253,7 @@ def test_figure_written(tmp_path, loop, bound, planned):
 # --------------------------------------------------------------------------- another robot
 
 
+@pytest.mark.medium
 def test_second_robot_long_forearm():
     """On examples/long_forearm.toml (longer forearms, lighter links, 25 N m motors): inside
     every limit on the numpy fine re-check and faster than its own straight-path bound."""

@@ -24,6 +24,7 @@ def jac(paper):
     return f_jac
 
 
+@pytest.mark.medium
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc) on the PATH")
 def test_compiled_equals_sx_to_the_bit_and_loads_from_the_cache(jac, tmp_path, monkeypatch):
     monkeypatch.setenv("DUALARM_OCP_COMPILE", "1")

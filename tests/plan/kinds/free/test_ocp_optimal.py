@@ -107,6 +107,7 @@ def test_hand_chained_derivatives_with_lambda(optimal_loop):
         assert np.abs(J[:6, 13:]).max() > 0.01  # the torque rows do depend on λ
 
 
+@pytest.mark.medium
 def test_small_ocp_lambda_keeps_torques_inside(small):
     """N = 8: at every constraint point the OCP's λ keeps the numpy model's τ_mn + M λ inside
     τmax (IPOPT's tolerance, 1e-6), some joint saturates there, and τ_mn alone would not be

@@ -37,6 +37,7 @@ def planned(request):
     return sc, loop, optimize(sc, "topp", closed_loop=loop)
 
 
+@pytest.mark.medium
 def test_feasible_and_one_percent_faster_is_not(planned):
     sc, loop, res = planned
     assert res.feasible and res.method == "lp" and res.loop == "closed"
@@ -58,6 +59,7 @@ def test_goals_against_the_straight_path_bound(planned):
     assert res.duration < 0.8 * optimize(sc, "quintic", "exact").duration
 
 
+@pytest.mark.medium
 def test_reproducible(paper):
     a = optimize(paper, "topp")
     b = optimize(paper, "topp")
@@ -83,6 +85,7 @@ def test_learned_margins_follow_the_feedback(paper):
     assert U[50, 0] == 2.0 and L[50, 0] == -1.0  # the window spans the step
 
 
+@pytest.mark.medium
 def test_several_plants(paper):
     heavy = dataclasses.replace(
         paper, plant=dataclasses.replace(paper.plant, object_mass_scale=1.2)
