@@ -310,7 +310,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> Path:
     from dualarm.report.page_sections import plan_page, write_page
     from dualarm.sim.simulate import simulate as run_sim
 
-    ro = run_sim(sc, res.reference, closed_loop=res.closed_loop)
+    ro = run_sim(sc, res.reference)
     files = rollout_figures(
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )

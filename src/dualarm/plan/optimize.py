@@ -19,7 +19,7 @@ from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet, require_uncertainty
 from dualarm.plan.search.search_preflight import check_seed
 from dualarm.scenario import Scenario, as_scenario
-from dualarm.sim import ClosedLoop, Measures, simulate
+from dualarm.sim import ClosedLoop, Measures, shared_loop, simulate
 from dualarm.trajectory.polynomial import Trajectory, task_trajectory
 from dualarm.trajectory.timelaw import time_scaled
 
@@ -110,8 +110,9 @@ def optimize(
 
 def answer_measures(sc: Scenario, result: PlanResult, closed_loop: ClosedLoop | None) -> Measures:
     """Time, energy, losses and jerk of the answer run once on the scenario's closed loop
-    (:mod:`dualarm.sim.measures`), whatever loop planned it."""
-    cl = result.closed_loop or closed_loop or ClosedLoop(sc)
+    (:mod:`dualarm.sim.measures`), whatever loop planned it: the caller's ``closed_loop``, else
+    the cached loop (:func:`dualarm.sim.shared_loop`) of the scenario the answer was planned with."""
+    cl = closed_loop or shared_loop(result.loop_scenario or sc)
     return simulate(sc, result.reference, closed_loop=cl).measures
 
 

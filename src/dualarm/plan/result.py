@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from dualarm.errors import DualArmError
-from dualarm.sim import Binding, ClosedLoop, Measures, RobotPlan, robot_plan
+from dualarm.scenario import Scenario
+from dualarm.sim import Binding, Measures, RobotPlan, robot_plan, shared_loop
 from dualarm.trajectory.polynomial import Trajectory
 
 
@@ -100,22 +101,24 @@ class PlanResult:
     notes: tuple[str, ...] = ()
     details: dict[str, Any] = field(default_factory=dict, repr=False)
     robust: RobustSummary | None = None
-    closed_loop: ClosedLoop | None = field(default=None, repr=False)
+    loop_scenario: Scenario | None = field(default=None, repr=False)
+    """The scenario of the closed loop the answer was planned with (plain data; its controller
+    model gives :meth:`plan`, through the scenario-keyed loop cache
+    :func:`dualarm.sim.simulate.shared_loop`)."""
     load_distribution: str = "min_norm"
     """The controller's load distribution the answer used (DESIGN §13)."""
     measures: Measures | None = None
     """Time, energy, losses and jerk of the answer's closed-loop run (``dualarm.sim.measures``;
     the JSON's ``measures``), filled in by ``optimize``."""
-    """The scenario's closed loop the plan was made with (its model gives :meth:`plan`)."""
 
     def plan(self, rate: float | None = None) -> RobotPlan:
         """The plan a robot controller loads, sampled at ``rate`` [Hz] (default 1/dt): the
         object reference, the joint reference of both arms and the feed-forward torque (the
         controller model's inverse dynamics of the reference), from t = 0 to T_f
         (:func:`dualarm.sim.robot_plan`; ``optimize --export`` writes it as CSV)."""
-        if self.closed_loop is None:
+        if self.loop_scenario is None:
             raise DualArmError("this result carries no model to compute its plan from")
-        return robot_plan(self.closed_loop, self.reference, rate)
+        return robot_plan(shared_loop(self.loop_scenario), self.reference, rate)
 
     @property
     def coefficients(self) -> dict[str, list[float]] | None:
@@ -204,11 +207,11 @@ def verified_result(
     notes: tuple[str, ...] = (),
     details: dict[str, Any] | None = None,
     history: tuple[Any, ...] = (),
-    closed_loop: ClosedLoop | None = None,
+    loop_scenario: Scenario | None = None,
 ) -> PlanResult:
     """The result of a closed-loop-verified kind (topp, spline, free) from its final
-    ``evaluation`` (duration [s] and margins, the worst over the plants); ``closed_loop`` is the
-    nominal one (its model, the controller's, gives :meth:`PlanResult.plan`)."""
+    ``evaluation`` (duration [s] and margins, the worst over the plants); ``loop_scenario`` is
+    the nominal loop's scenario (its model, the controller's, gives :meth:`PlanResult.plan`)."""
     from dualarm.version import __version__
 
     m = evaluation.margins
@@ -229,7 +232,7 @@ def verified_result(
         history=history,
         notes=tuple(notes),
         details=dict(details or {}),
-        closed_loop=closed_loop,
+        loop_scenario=loop_scenario,
     )
 
 

@@ -16,6 +16,7 @@ from dualarm.sim.robot_plan import RobotPlan, plan_times, robot_plan
 from dualarm.sim.rollout_data import BatchMargins, Rollout, rollout_margins, rollout_measures
 from dualarm.sim.simulate import (
     ClosedLoop,
+    shared_loop,
     simulate,
     simulate_batch,
 )
@@ -45,6 +46,7 @@ __all__ = [
     "robot_plan",
     "rollout_margins",
     "rollout_measures",
+    "shared_loop",
     "simulate",
     "simulate_batch",
     "warm_up",

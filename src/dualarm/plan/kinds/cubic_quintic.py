@@ -229,6 +229,6 @@ def _result(
         version=__version__,
         history=history,
         notes=notes,
-        closed_loop=problem.closed_loop,
+        loop_scenario=problem.closed_loop.scenario,
         robust=robust,
     )

@@ -145,7 +145,7 @@ def plan_robust_verified(
         notes=shaped.notes + search.notes,
         details=details,
         history=shaped.history,
-        closed_loop=cl,
+        loop_scenario=cl.scenario,
     )
     return dataclasses.replace(res, robust=summary)
 

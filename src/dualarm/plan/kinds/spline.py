@@ -285,5 +285,5 @@ def plan_spline(
         + t.notes,
         details=plan.details(),
         history=plan.history,
-        closed_loop=as_closed_loops(loops)[0],
+        loop_scenario=as_closed_loops(loops)[0].scenario,
     )

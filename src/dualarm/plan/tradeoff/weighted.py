@@ -112,6 +112,6 @@ def weighted_time_jerk(
         sc.name, "spline", "cmaes", seed, ev, s.trajectory,
         fastest.evaluations + problem.rollouts + check.evaluations, time.perf_counter() - t0,
         notes=(f"weighted sum T + {w:g} jerk (ref. [12]): a point of the time-jerk front",),
-        details=details, closed_loop=loop,
+        details=details, loop_scenario=loop.scenario,
     )  # fmt: skip
     return dataclasses.replace(res, measures=s.measures)

@@ -112,5 +112,5 @@ def plan_free(
         time.perf_counter() - t0,
         notes=ex.notes,
         details=details,
-        closed_loop=cl,
+        loop_scenario=cl.scenario,
     )

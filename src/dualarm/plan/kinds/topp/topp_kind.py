@@ -263,5 +263,5 @@ def plan_topp(
         time.perf_counter() - t0,
         notes=t.notes,
         details=plan.details(),
-        closed_loop=as_closed_loops(loops)[0],
+        loop_scenario=as_closed_loops(loops)[0].scenario,
     )
