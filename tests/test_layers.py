@@ -194,3 +194,13 @@ def test_the_checker_finds_each_kind_of_violation(tmp_path: Path) -> None:
     assert "cli.py:1: dualarm.cli or dualarm.widgets has no layer" in found
     assert "dualarm/__init__.py" not in found  # the root re-exports lazily by design
     assert "plan/__init__.py:2" not in found  # version is a module, not the root
+
+
+def test_module_names_are_unique():
+    """No two modules of the package share a file name (``__init__.py`` aside): a name says
+    which module it is without its folder (docs/architecture.md)."""
+    seen: dict[str, list[str]] = {}
+    for path in sorted((SRC / "dualarm").rglob("*.py")):
+        if path.name != "__init__.py":
+            seen.setdefault(path.name, []).append(str(path.relative_to(SRC)))
+    assert {n: p for n, p in seen.items() if len(p) > 1} == {}

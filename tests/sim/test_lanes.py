@@ -14,7 +14,8 @@ import dualarm
 from dualarm.sim import OK, VIOLATION, WORKSPACE, ClosedLoop
 from dualarm.sim.simulate import REC_KEYS
 from dualarm.trajectory import from_samples
-from dualarm.trajectory.polynomial import Trajectory, polynomial_trajectory, task_trajectory
+from dualarm.trajectory.polynomial import polynomial_trajectory, task_trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 E0 = (0.01, -0.01, 0.02)  # initial pose error [m, m, rad]
 

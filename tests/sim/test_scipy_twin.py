@@ -22,7 +22,7 @@ from dualarm.sim import kernels
 from dualarm.sim.kernels.layout import pack_geometry
 from dualarm.sim.kernels.plant import estimate as kernel_estimate
 from dualarm.sim.scipy_twin import (
-    WorkspaceExitError,
+    TwinWorkspaceError,
     estimate_object_state,
     sample_times,
     simulate_reference,
@@ -265,7 +265,7 @@ def test_reference_raises_where_the_kernel_stops_at_the_workspace(paper):
     far = polynomial_trajectory("quintic", paper.task.start, [3.0, 1.85, 0.0], 0.5)
     kern = simulate(paper, far)
     assert kern.status_code == kernels.WORKSPACE
-    with pytest.raises(WorkspaceExitError) as info:
+    with pytest.raises(TwinWorkspaceError) as info:
         simulate_reference(paper, far, atol=1e-10)
     assert isinstance(info.value, dualarm.SimulationError)
     assert isinstance(info.value.__cause__, dualarm.UnreachableError)
@@ -278,10 +278,10 @@ def test_reference_raises_where_the_kernel_stops_at_the_workspace(paper):
 
 def test_reference_model_is_the_plant(paper):
     """The twin's plant carries the scenario's mass scales, its controller the nominal model."""
-    from dualarm.sim.scipy_twin import ReferenceLoop
+    from dualarm.sim.scipy_twin import TwinLoop
 
     sc = _with(paper, "plant", object_mass_scale=1.2, link_mass_scale=0.9)
-    loop = ReferenceLoop(sc)
+    loop = TwinLoop(sc)
     assert loop.plant.body.mass == pytest.approx(1.2 * paper.object.mass, rel=1e-15)
     assert loop.model.body.mass == paper.object.mass
     assert loop.plant.arms[0].masses[0] == pytest.approx(0.9 * paper.arms[0].link_masses[0])

@@ -17,7 +17,7 @@ from dualarm.model.arm import SINGULAR_TOL
 from dualarm.sim import OK, ClosedLoop, simulate
 from dualarm.sim.kernels.stiffness import STEP_RHO, loop_jacobian, loop_rhs
 from dualarm.sim.kernels.zref import ref_eval
-from dualarm.sim.scipy_twin import ReferenceLoop, simulate_reference
+from dualarm.sim.scipy_twin import TwinLoop, simulate_reference
 from dualarm.trajectory.polynomial import polynomial_trajectory, task_trajectory
 
 
@@ -55,7 +55,7 @@ def test_substeps_are_one_on_the_shipped_scenarios_and_six_without_rotors(zero_r
 def test_compiled_right_hand_side_matches_the_numpy_model(zero_rotor):
     rng = np.random.default_rng(11)
     for sc in (dualarm.load_scenario("realistic"), zero_rotor):
-        loop, twin = ClosedLoop(sc), ReferenceLoop(sc)
+        loop, twin = ClosedLoop(sc), TwinLoop(sc)
         args = (loop.geo, loop.dyn_c, loop.dyn_p, loop.fric, loop.gains, SINGULAR_TOL)
         z0, zf = np.asarray(sc.task.start), np.asarray(sc.task.goal)
         for u in rng.uniform(0.0, 1.0, 5):
@@ -75,7 +75,7 @@ def test_compiled_right_hand_side_matches_the_numpy_model(zero_rotor):
 
 def test_fastest_mode_is_the_numpy_linearisation(zero_rotor):
     # the same central differences on the numpy model (the scipy twin's pieces) at the start
-    loop, twin = ClosedLoop(zero_rotor), ReferenceLoop(zero_rotor)
+    loop, twin = ClosedLoop(zero_rotor), TwinLoop(zero_rotor)
     args = (loop.geo, loop.dyn_c, loop.dyn_p, loop.fric, loop.gains, SINGULAR_TOL)
     z = np.asarray(zero_rotor.task.start, float)
     y0 = np.concatenate([z, np.zeros(3)])

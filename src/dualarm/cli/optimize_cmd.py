@@ -277,7 +277,7 @@ def _run_with_progress(
     CMA-ES evaluations out of the budget, bisection rounds (not the robust one, which bisects
     the brackets of its rounds), and the steps the planners tell of (robust rounds, plants,
     validation, closed-loop verification of topp, spline and free)."""
-    from dualarm.cli.progress import search_progress, spinner
+    from dualarm.cli.progress_display import search_progress, spinner
     from dualarm.plan.kinds.registry import get_kind
     from dualarm.plan.kinds.spline import BUDGET
     from dualarm.plan.optimize import optimize as run_opt

@@ -89,7 +89,7 @@ def reproduce(
     out): quintic and topp with the internal wrench free against the paper's split."""
     import time
 
-    from dualarm.cli.progress import spinner
+    from dualarm.cli.progress_display import spinner
     from dualarm.report.outdir import claim_output_dir
     from dualarm.scenario import load_scenario
     from dualarm.sim import warm_up
@@ -159,7 +159,7 @@ def reproduce(
 def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:
     """The robust row of each scenario (which has an [uncertainty] section) and each chosen
     robust kind."""
-    from dualarm.cli.progress import spinner
+    from dualarm.cli.progress_display import spinner
     from dualarm.study import ROBUST_KINDS, run_robust_case
 
     cases = []
@@ -173,7 +173,7 @@ def _robust_cases(scenarios: list[Any], chosen: tuple[str, ...]) -> list[Any]:
 
 def _distribution_case(sc: Any, chosen: tuple[str, ...], cases: list, fast: list) -> list:
     """The scenario's load-distribution row (0 or 1), reusing the study's min_norm answers."""
-    from dualarm.cli.progress import spinner
+    from dualarm.cli.progress_display import spinner
     from dualarm.study import DISTRIBUTION_KINDS, run_distribution_case
 
     kinds = tuple(k for k in DISTRIBUTION_KINDS if k in chosen)
@@ -192,7 +192,7 @@ def _distribution_case(sc: Any, chosen: tuple[str, ...], cases: list, fast: list
 
 def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:
     """One scenario's cases: the paper's (cubic, quintic) and the fastest kinds' (0 or 1)."""
-    from dualarm.cli.progress import spinner
+    from dualarm.cli.progress_display import spinner
     from dualarm.plan.path.toppra_bound import time_optimal_bound
     from dualarm.sim import ClosedLoop
     from dualarm.study import FAST_KINDS, bound_summary, run_case, run_fast_case

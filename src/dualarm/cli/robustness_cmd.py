@@ -88,7 +88,7 @@ def robustness(
 
     import numpy as np
 
-    from dualarm.cli.progress import spinner, work_progress
+    from dualarm.cli.progress_display import spinner, work_progress
     from dualarm.errors import DualArmError
     from dualarm.plan.optimize import reference_for
     from dualarm.plan.robust.montecarlo import monte_carlo

@@ -90,7 +90,7 @@ def simulate(
     closed-loop-verified reference (planned first: seconds for topp, up to a minute for
     spline) stretched in time to T, exactly."""
     from dualarm.cli.checks import check_outputs
-    from dualarm.cli.progress import LONG_SIMULATION_STEPS, spinner
+    from dualarm.cli.progress_display import LONG_SIMULATION_STEPS, spinner
     from dualarm.scenario import load_scenario
     from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim

@@ -90,7 +90,7 @@ def sweep(
     written by another spec, or holding other files, is refused (exit 2). plan.trajectories
     takes every kind (topp, spline and free with their own method, closed loop).
     """
-    from dualarm.cli.progress import work_progress
+    from dualarm.cli.progress_display import work_progress
     from dualarm.errors import DualArmError
     from dualarm.progress import Step
     from dualarm.study.sweep.run import sweep as run_sweep

@@ -17,7 +17,7 @@ from typing import Any
 
 from dualarm.errors import DualArmError
 from dualarm.scenario import Scenario
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 
 def check_scale(flag: str, value: float) -> float:

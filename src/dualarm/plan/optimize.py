@@ -20,8 +20,9 @@ from dualarm.plan.robust.plants import PlantSet, require_uncertainty
 from dualarm.plan.search.search_preflight import check_seed
 from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import ClosedLoop, Measures, shared_loop, simulate
-from dualarm.trajectory.polynomial import Trajectory, task_trajectory
+from dualarm.trajectory.polynomial import task_trajectory
 from dualarm.trajectory.timelaw import time_scaled
+from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = ["METHODS", "ga_options", "optimize"]
 

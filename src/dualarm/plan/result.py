@@ -17,7 +17,7 @@ from typing import Any
 from dualarm.errors import DualArmError
 from dualarm.scenario import Scenario
 from dualarm.sim import Binding, Measures, RobotPlan, robot_plan, shared_loop
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 
 @dataclass(frozen=True, eq=False)

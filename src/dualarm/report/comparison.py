@@ -18,7 +18,7 @@ from dualarm.report.style import LEGEND, PathLike, joint_symbol, new_figure, sav
 if TYPE_CHECKING:
     from dualarm.model.system import DualArmSystem
     from dualarm.sim.simulate import Rollout
-    from dualarm.trajectory.polynomial import Trajectory
+    from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = ["TorqueSeries", "as_torque_series", "comparison_figure"]
 

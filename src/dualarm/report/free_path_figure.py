@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from dualarm.model.system import DualArmSystem
-    from dualarm.trajectory.polynomial import Trajectory
+    from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = ["free_path_figure"]
 

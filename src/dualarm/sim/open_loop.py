@@ -20,7 +20,7 @@ from dualarm.errors import DualArmError, SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.grasp import to_base_frame
 from dualarm.sim import kernels
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop

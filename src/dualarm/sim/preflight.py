@@ -19,7 +19,7 @@ from dualarm.sim.sampling import sample_count
 if TYPE_CHECKING:
     from dualarm.model.system import DualArmSystem
     from dualarm.scenario import Scenario
-    from dualarm.trajectory.polynomial import Trajectory
+    from dualarm.trajectory.trajectory import Trajectory
 
 MAX_RECORD_BYTES = 2 * 1024**3
 """The most memory the recorded arrays of one simulate/simulate_batch call may take (2 GiB)."""

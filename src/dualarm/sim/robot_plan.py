@@ -28,7 +28,7 @@ from dualarm.sim.preflight import MAX_RECORD_BYTES
 
 if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop
-    from dualarm.trajectory.polynomial import Trajectory
+    from dualarm.trajectory.trajectory import Trajectory
 
 PLAN_FLOATS = 52
 """Floats per row of a plan at most: t, z, ż, z̈ (3 each), q, q̇, q̈, τ, F_int (6 each)."""

@@ -19,7 +19,7 @@ from dualarm.model.grasp import to_base_frame
 from dualarm.sim.kernels import recorded_extras
 from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
 from dualarm.sim.sampling import sample_count
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 if TYPE_CHECKING:
     from dualarm.sim.simulate import ClosedLoop

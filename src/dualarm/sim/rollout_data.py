@@ -13,7 +13,7 @@ import numpy as np
 from dualarm.sim.constraints import Margins, margins_of
 from dualarm.sim.kernels import OK, STATUS_TEXT
 from dualarm.sim.measures import Measures, measures_from_arrays
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 LIMIT_KEYS = ("joint_min", "joint_max", "velocity_max", "torque_max")
 """Names of the rows of ``DualArmSystem.limits``, as a :class:`Rollout` carries them."""

@@ -34,7 +34,7 @@ sample the rollout records the command τ in effect, τ_applied, the contact wre
 forward dynamics under τ_applied, and V (eq. 13) of the controller output in effect.
 
 Leaving the workspace: where the kernel stops with a status code (WORKSPACE, SINGULAR, ...), this
-twin raises :class:`WorkspaceExitError`, a :class:`~dualarm.errors.SimulationError` carrying the
+twin raises :class:`TwinWorkspaceError`, a :class:`~dualarm.errors.SimulationError` carrying the
 time (``.time``) and chained from the model's :class:`~dualarm.errors.UnreachableError`; a failed
 integration raises a plain SimulationError.
 A returned rollout always has ``status_code == kernels.OK``. It never stops on a violation of
@@ -60,18 +60,18 @@ from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
 from dualarm.sim.plant_batch import control_steps, friction, noise_sequence
 from dualarm.sim.simulate import Rollout, sample_times
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = [
-    "ReferenceLoop",
-    "WorkspaceExitError",
+    "TwinLoop",
+    "TwinWorkspaceError",
     "estimate_object_state",
     "sample_times",
     "simulate_reference",
 ]
 
 
-class WorkspaceExitError(SimulationError):
+class TwinWorkspaceError(SimulationError):
     """The reference state left the workspace (no inverse-kinematics solution, or a singular one)
     at time ``time`` [s]; the model's :class:`~dualarm.errors.UnreachableError` is the cause."""
 
@@ -80,7 +80,7 @@ class WorkspaceExitError(SimulationError):
         super().__init__(f"reference simulation left the workspace at t = {time:.6g} s: {cause}")
 
 
-class ReferenceLoop:
+class TwinLoop:
     """The closed loop of one scenario in numpy: plant, controller, measurement.
 
     Attributes
@@ -218,11 +218,11 @@ class ReferenceLoop:
 
     @staticmethod
     def _guarded(t: float, fn, *args):
-        """fn(*args), an UnreachableError turned into :class:`WorkspaceExitError` at time t."""
+        """fn(*args), an UnreachableError turned into :class:`TwinWorkspaceError` at time t."""
         try:
             return fn(*args)
         except UnreachableError as exc:
-            raise WorkspaceExitError(t, exc) from exc
+            raise TwinWorkspaceError(t, exc) from exc
 
     # ---- integration ------------------------------------------------------------------------
     def _solve(self, rhs, ta: float, tb: float, y0: np.ndarray, t_eval: np.ndarray | None):
@@ -391,8 +391,8 @@ def simulate_reference(
 
     Raises
     ------
-    WorkspaceExitError : (a SimulationError) the state, or the controller's estimate of it, left
+    TwinWorkspaceError : (a SimulationError) the state, or the controller's estimate of it, left
         the workspace: inverse kinematics has no solution, or only a singular one
     SimulationError : the integration failed, or the end time is not after the start
     """
-    return ReferenceLoop(scenario).run(trajectory, t_end, rtol=rtol, atol=atol)
+    return TwinLoop(scenario).run(trajectory, t_end, rtol=rtol, atol=atol)

@@ -50,7 +50,7 @@ from dualarm.sim.preflight import check_plant_start, check_record_size
 from dualarm.sim.rollout_build import BatchRun, build_rollouts
 from dualarm.sim.rollout_data import BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
 

@@ -22,7 +22,7 @@ from dualarm.report.page_figures import envelope_figure
 from dualarm.report.robust_figures import margin_histograms_figure, torque_envelope_figure
 from dualarm.scenario import Scenario
 from dualarm.sim import CONSTRAINTS, ClosedLoop, simulate
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 ROBUST_KINDS = ("quintic", "topp")
 """The kinds of reproduce's robust rows: the paper's best polynomial and the fastest kind per

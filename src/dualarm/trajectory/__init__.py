@@ -2,7 +2,6 @@
 
 from dualarm.trajectory.polynomial import (
     POLYNOMIAL_KINDS,
-    Trajectory,
     check_polynomial_kind,
     from_samples,
     polynomial_coefficients,
@@ -10,6 +9,7 @@ from dualarm.trajectory.polynomial import (
     task_trajectory,
 )
 from dualarm.trajectory.reference_file import reference_trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = [
     "POLYNOMIAL_KINDS",

@@ -39,7 +39,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError
 from dualarm.scenario import Scenario
-from dualarm.trajectory.polynomial import Trajectory, from_samples
+from dualarm.trajectory.polynomial import from_samples
 from dualarm.trajectory.smoothing import (
     RoundingNoise,
     printed_quantum,
@@ -47,6 +47,7 @@ from dualarm.trajectory.smoothing import (
     sample_sigma,
     smoothing_fit,
 )
+from dualarm.trajectory.trajectory import Trajectory
 
 POSE_COLUMNS = ("t", "x", "y", "theta")
 VELOCITY_COLUMNS = ("dx", "dy", "dtheta")

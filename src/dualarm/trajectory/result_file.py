@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 
 def result_trajectory(path: str | Path) -> tuple[Trajectory, str]:

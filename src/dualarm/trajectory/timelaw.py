@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from dualarm.errors import SimulationError
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 SPLINE_DEGREE = 5
 """Degree of the ``spline`` time law: C⁴, so the jerk is continuous."""

@@ -53,7 +53,7 @@ from dualarm.plan.path.straight_path import (
 )
 from dualarm.scenario import Scenario, as_array, as_scenario
 from dualarm.sim import ClosedLoop, simulate
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 __all__ = [
     "RETRIES",
@@ -226,7 +226,7 @@ def bound_on_loop(
 
 DISTRIBUTED_INTERVALS = 400
 """Grid intervals of the bound with the internal wrench free or grasp limits (TOPP-RA with
-HiGHS, :mod:`dualarm.plan.path.distribution`): within 0.1 % of 1000 on ``paper``, in a third
+HiGHS, :mod:`dualarm.plan.path.distributed_path`): within 0.1 % of 1000 on ``paper``, in a third
 of the time."""
 GRASP_CHECK_POINTS = 2001
 """Re-check samples with grasp limits (the distribution is then one LP over all samples)."""
@@ -237,7 +237,7 @@ def _distributed_bound(
 ) -> TimeOptimalBound:
     """The bound with the scenario's load distribution and grasp limits (DESIGN §13), its
     torques re-checked on a fine time grid with the controller's own distribution."""
-    from dualarm.plan.path.distribution import distributed_time_optimal, grasp_limits_of
+    from dualarm.plan.path.distributed_path import distributed_time_optimal, grasp_limits_of
 
     limits = loop.model.limits
     tmax, vmax = limits[3], limits[2]

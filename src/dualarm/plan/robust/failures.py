@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.plan.robust.plants import PlantMargins, PlantSet
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 AT_START = 0.005
 """A limit whose smallest margin lies at or before this time [s] is broken at the start."""

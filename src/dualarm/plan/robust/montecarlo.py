@@ -18,7 +18,7 @@ import numpy as np
 from dualarm.plan.robust.plants import PlantSet, require_uncertainty
 from dualarm.scenario import Scenario
 from dualarm.sim import CONSTRAINTS, Binding
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 from dualarm.uncertainty import VALIDATION
 
 QUANTILES = (0.0, 0.001, 0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)

@@ -26,7 +26,7 @@ from dualarm.plan.robust.lazy_loops import LazyLoops
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
 from dualarm.sim import OK, VIOLATION, Margins, PlantBatch
-from dualarm.trajectory.polynomial import Trajectory
+from dualarm.trajectory.trajectory import Trajectory
 from dualarm.uncertainty import SHAPING, TRAINING, VALIDATION, UncertaintyParams
 
 __all__ = ["SHAPING", "TRAINING", "VALIDATION", "PlantMargins", "PlantSet", "plant_variants"]

@@ -21,7 +21,8 @@ from dualarm.plan.path.path_checks import check_path, is_rest_to_rest
 from dualarm.plan.search.path_profile import PathProfile
 from dualarm.scenario import Scenario
 from dualarm.sim import WORKSPACE, ClosedLoop, Margins, margins_of
-from dualarm.trajectory.polynomial import Trajectory, check_polynomial_kind, task_trajectory
+from dualarm.trajectory.polynomial import check_polynomial_kind, task_trajectory
+from dualarm.trajectory.trajectory import Trajectory
 
 LOOPS = ("closed", "open")
 

@@ -149,9 +149,9 @@ def exact(problem: DurationProblem) -> SearchResult:
 def _exact_distributed(problem: DurationProblem, start: int) -> SearchResult:
     """The open-loop optimum with the internal wrench free (DESIGN §13): the smallest T for
     which every point of the path has a distribution inside the limits (one LP per point,
-    :func:`~dualarm.plan.path.distribution.distributed_polynomial_optimum`), then stepped up
+    :func:`~dualarm.plan.path.distributed_path.distributed_polynomial_optimum`), then stepped up
     until the sampled open loop with the controller's own distribution is feasible."""
-    from dualarm.plan.path.distribution import distributed_polynomial_optimum, grasp_limits_of
+    from dualarm.plan.path.distributed_path import distributed_polynomial_optimum, grasp_limits_of
 
     loop = problem.closed_loop
     opt = distributed_polynomial_optimum(

@@ -29,8 +29,8 @@ import numpy as np
 
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop, Measures, measures_from_arrays
-from dualarm.trajectory.polynomial import Trajectory
 from dualarm.trajectory.timelaw import SPLINE_DEGREE, along_path, spline_knots, spline_time_law
+from dualarm.trajectory.trajectory import Trajectory
 
 PENALTY = 10.0
 SIGMA0 = 0.03

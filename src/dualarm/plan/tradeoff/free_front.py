@@ -31,8 +31,8 @@ from dualarm.plan.tradeoff.pareto import nondominated
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
-from dualarm.trajectory.polynomial import Trajectory
 from dualarm.trajectory.timelaw import time_scaled
+from dualarm.trajectory.trajectory import Trajectory
 
 INTERVALS = 40
 """N of the front's OCP (the free kind's own default is 100)."""

@@ -39,8 +39,8 @@ from dualarm.report.export import jsonable
 from dualarm.report.page_sections import sweep_page, write_page
 from dualarm.report.sweep_figures import sweep_figures
 from dualarm.study.sweep.cases import Case, Row, invalid_rows, one_line, resolve_cases, run_case
-from dualarm.study.sweep.outdir import claim_sweep_dir
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec, load_sweep_spec, parse_sweep_spec
+from dualarm.study.sweep.sweep_dir import claim_sweep_dir
 from dualarm.study.sweep.table import (
     CONSOLIDATE_EVERY_S,
     FINAL_STATUSES,
@@ -133,7 +133,7 @@ def sweep(
     ------
     ScenarioError : the spec itself is bad (exit code 2), before any work
     OutputError : ``out`` holds another spec's sweep, or files that are not a sweep's (exit
-        code 2; :mod:`dualarm.study.sweep.outdir`)
+        code 2; :mod:`dualarm.study.sweep.sweep_dir`)
     """
     t_start = time.perf_counter()
     spec = _as_spec(spec)

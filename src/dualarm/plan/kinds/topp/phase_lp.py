@@ -24,7 +24,7 @@ on the same grid, each segment lasting ∫ ds / √x (Gauss-Legendre); the profi
 their sum, exactly that reference's.
 
 With ``distribution="optimal"`` (DESIGN.md §13) every grid point m also carries λ_m ∈ R³, the
-internal contact wrench of :mod:`dualarm.plan.path.distribution` (arm 1's, in the object
+internal contact wrench of :mod:`dualarm.plan.path.distributed_path` (arm 1's, in the object
 frame), and the torque rows become lower <= a x'/2 + b x + c + M(s_m) λ_m <= upper with
 M = J_Bᵀ N(θ): spline coefficients and λ are solved together (λ_m is free where no row of
 point m is active; every grid point's torques are checked with it). ``"min_norm"`` (the
@@ -235,7 +235,7 @@ class PathLP:
         self._n = n
         self._basis: np.ndarray | None = None
         if distribution == "optimal":
-            from dualarm.plan.path.distribution import internal_torque_map
+            from dualarm.plan.path.distributed_path import internal_torque_map
 
             Mi, self._basis = internal_torque_map(closed_loop.model, self.s)
             m = len(self.s)

@@ -7,8 +7,8 @@ from __future__ import annotations
 from typer.testing import CliRunner
 
 from dualarm.cli import app
-from dualarm.study.sweep.outdir import MARKER, claim_sweep_dir
 from dualarm.study.sweep.spec import load_sweep_spec
+from dualarm.study.sweep.sweep_dir import MARKER, claim_sweep_dir
 
 runner = CliRunner()
 

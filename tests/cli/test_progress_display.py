@@ -11,7 +11,7 @@ from rich.console import Console
 from typer.testing import CliRunner
 
 from dualarm.cli import app
-from dualarm.cli.progress import work_progress
+from dualarm.cli.progress_display import work_progress
 from dualarm.plan.robust.montecarlo import monte_carlo
 from dualarm.progress import Step, listening, reporting, tell
 from dualarm.scenario import load_scenario

@@ -1,4 +1,4 @@
-"""Tests of planning with the internal wrench free, dualarm.plan.path.distribution.
+"""Tests of planning with the internal wrench free, dualarm.plan.path.distributed_path.
 
 Measured on ``paper`` (2-core machine, 400 intervals, collocation): min_norm 1.163179 s (toppra
 with the same collocation grid: 1.163179 s, 2.5e-7 apart; toppra's interpolation bound at 1000
@@ -21,7 +21,7 @@ from scipy.optimize import linprog
 
 from dualarm import DualArmError, DualArmSystem, InfeasibleError
 from dualarm.plan.kinds.topp.phase_lp import PathLP
-from dualarm.plan.path.distribution import (
+from dualarm.plan.path.distributed_path import (
     DistributedProfile,
     GraspLimits,
     distributed_polynomial_optimum,
