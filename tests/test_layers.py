@@ -1,9 +1,9 @@
 """The layer rules of docs/architecture.md, read from the imports of every module under src/.
 
 Imports run one way: cli -> study -> {report, plan} -> sim -> control -> {model, trajectory}
--> scenario -> grasp_section (its [grasp] section) -> {uncertainty (the schema of scenario's
-[uncertainty] section), schema (typed fields, TOML tables to dataclasses)} -> {errors,
-progress, version}. Peers in braces do not import each other. Besides the order:
+-> scenario -> grasp_section (its [grasp] section) -> uncertainty (the schema of scenario's
+[uncertainty] section) -> schema (the one validation mechanism: typed fields, TOML tables to
+dataclasses) -> {errors, progress, version}. Peers in braces do not import each other. Besides the order:
 - nothing inside the package imports the package root (``dualarm/__init__.py``);
 - outside ``sim`` no module imports the compiled kernels; ``plan`` imports ``dualarm.sim``
   itself (its public names), no submodule of it;
@@ -35,7 +35,7 @@ LAYERS = {
     "scenario": 2,
     "scenarios": 2,
     "grasp_section": 1.7,
-    "uncertainty": 1.5,
+    "uncertainty": 1.6,
     "schema": 1.5,
     "errors": 1,
     "progress": 1,

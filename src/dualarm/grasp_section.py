@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dualarm.errors import ScenarioError
-from dualarm.schema import convert_value, plain
+from dualarm.schema import check_table, convert, plain, spec
 
 __all__ = ["GraspParams", "parse_grasp"]
 
@@ -23,9 +23,9 @@ class GraspParams:
     moment_max [N m] (|m| <= moment_max).
     """
 
-    normal_force: tuple[float, float] | None = None
-    friction: float | None = None
-    moment_max: float | None = None
+    normal_force: tuple[float, float] | None = spec("vec", 2, default=None)
+    friction: float | None = spec("float", check=">0", default=None)
+    moment_max: float | None = spec("float", check=">0", default=None)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: plain(v) for k, v in dataclasses.asdict(self).items() if v is not None}
@@ -40,26 +40,14 @@ class GraspParams:
 
 def parse_grasp(table: Any, src: str) -> GraspParams:
     """The ``[grasp]`` section: each key optional, at least one present (DESIGN §13)."""
-    if not isinstance(table, dict):
-        raise ScenarioError(src, "grasp", f"must be a table, got {type(table).__name__}")
     known = [f.name for f in dataclasses.fields(GraspParams)]
-    for key in table:
-        if key not in known:
-            why = f"unknown key (known keys: {', '.join(known)})"
-            raise ScenarioError(src, f"grasp.{key}", why)
-    if not table:
+    if not check_table(table, src, "grasp"):
         raise ScenarioError(src, "grasp", f"empty section: give at least one of {', '.join(known)}")
-    values: dict[str, Any] = {}
-    if "normal_force" in table:
-        lo, hi = convert_value(
-            table["normal_force"], {"kind": "vec", "n": 2, "check": ""}, src, "grasp.normal_force"
-        )
+    grasp = convert(GraspParams, table, src, "grasp")
+    if grasp.normal_force is not None:
+        lo, hi = grasp.normal_force
         if not lo < hi:
-            why = f"min {lo:g} N must be below max {hi:g} N"
-            raise ScenarioError(src, "grasp.normal_force", why)
-        values["normal_force"] = (lo, hi)
-    for key in ("friction", "moment_max"):
-        if key in table:
-            meta = {"kind": "float", "n": 0, "check": ">0"}
-            values[key] = convert_value(table[key], meta, src, f"grasp.{key}")
-    return GraspParams(**values)
+            raise ScenarioError(
+                src, "grasp.normal_force", f"min {lo:g} N must be below max {hi:g} N"
+            )
+    return grasp

@@ -24,7 +24,7 @@ import numpy as np
 
 from dualarm.errors import ScenarioError
 from dualarm.grasp_section import GraspParams, parse_grasp
-from dualarm.schema import convert, convert_value, plain, spec
+from dualarm.schema import convert, convert_value, field_meta, plain, spec
 from dualarm.uncertainty import UncertaintyParams, parse_uncertainty
 
 BUILTIN_SCENARIOS = ("paper", "realistic", "uncertain")
@@ -266,9 +266,7 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise ScenarioError(source, "name", f"expected a non-empty string, got {name!r}")
-    gravity = convert_value(
-        data["gravity"], {"kind": "float", "n": 0, "check": ">=0"}, source, "gravity"
-    )
+    gravity = convert_value(data["gravity"], field_meta("float", check=">=0"), source, "gravity")
     arms_raw = data["arms"]
     if not isinstance(arms_raw, list) or len(arms_raw) != 2:
         got = len(arms_raw) if isinstance(arms_raw, list) else type(arms_raw).__name__

@@ -1,26 +1,55 @@
-"""Typed fields of the scenario schema: each dataclass field of a scenario section carries its
-metadata (``spec``: kind, length, range, choices), and :func:`convert` builds the frozen
-dataclass from a TOML table, checking keys, types, lengths and ranges; every mistake is a
-:class:`~dualarm.errors.ScenarioError` naming the file and the key. It knows no section:
-:mod:`dualarm.scenario` declares them. Units: those of the keys.
+"""The one validation mechanism of dualarm's input files: the scenario's sections (declared in
+:mod:`dualarm.scenario` and :mod:`dualarm.grasp_section`), its ``[uncertainty]`` section
+(:mod:`dualarm.uncertainty`) and sweep specs (:mod:`dualarm.study.sweep.spec`).
+
+Each dataclass field of a section carries its metadata (``spec``: kind, length, range,
+choices), and :func:`convert` builds the frozen dataclass from a TOML table, checking keys,
+types, lengths and ranges; :func:`convert_value` checks one value against such metadata
+(:func:`field_meta` builds it for a value outside a dataclass), :func:`check_table`,
+:func:`check_keys` and :func:`check_range` are the pieces the hand-shaped tables (a
+distribution, a sweep's plan) use. Every mistake is a one-line
+:class:`~dualarm.errors.ScenarioError` naming the file, the key path and what is wrong. It
+knows no section. Units: those of the keys.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
+from collections.abc import Iterable
 from dataclasses import field
 from typing import Any
 
 from dualarm.errors import ScenarioError
 
+KINDS = ("float", "int", "str", "bool", "vec")
+CHECKS = ("", ">0", ">=0", "sign")
 
-def spec(kind: str, n: int = 0, *, check: str = "", default: Any = dataclasses.MISSING, choices=()):
-    """Field metadata: kind in {float, int, str, bool, vec}; check in {'', '>0', '>=0', 'sign'}."""
-    meta = {"kind": kind, "n": n, "check": check, "choices": tuple(choices)}
+
+def field_meta(
+    kind: str, n: int = 0, check: str = "", choices: Iterable[str] = ()
+) -> dict[str, Any]:
+    """The metadata of one value: kind in :data:`KINDS`, ``n`` the length of a vec, check in
+    :data:`CHECKS`, ``choices`` the strings a str may be."""
+    if kind not in KINDS or check not in CHECKS:
+        raise ValueError(f"bad field metadata: kind {kind!r}, check {check!r}")
+    return {"kind": kind, "n": n, "check": check, "choices": tuple(choices)}
+
+
+def spec(
+    kind: str,
+    n: int = 0,
+    *,
+    check: str = "",
+    default: Any = dataclasses.MISSING,
+    choices: Iterable[str] = (),
+) -> Any:
+    """A dataclass field with :func:`field_meta` metadata (and ``default`` when given)."""
+    m = field_meta(kind, n, check, choices)
     if default is dataclasses.MISSING:
-        return field(metadata=meta)
-    return field(default=default, metadata=meta)
+        return field(metadata=m)
+    return field(default=default, metadata=m)
 
 
 def plain(value: Any) -> Any:
@@ -33,20 +62,44 @@ def plain(value: Any) -> Any:
 
 
 def is_number(v: Any) -> bool:
-    """A TOML number: an int or a float, not a bool."""
-    return isinstance(v, int | float) and not isinstance(v, bool)
+    """A real number: an int or a float (numpy's included), not a bool."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def check_table(v: Any, src: str, key: str, header: str = "") -> dict[str, Any]:
+    """``v`` when it is a table; ScenarioError otherwise (``header``: how the file writes it,
+    e.g. ``[plan]``, shown in the message)."""
+    if not isinstance(v, dict):
+        shown = f" {header}" if header else ""
+        raise ScenarioError(src, key, f"must be a table{shown}, got {type(v).__name__}")
+    return v
+
+
+def check_keys(table: dict[str, Any], known: Iterable[str], src: str, prefix: str) -> None:
+    """ScenarioError naming the first key of ``table`` that is not among ``known``."""
+    known = tuple(known)
+    for k in table:
+        if k not in known:
+            where = f"{prefix}.{k}" if prefix else k
+            raise ScenarioError(src, where, f"unknown key (known keys: {', '.join(known)})")
+
+
+def check_range(x: float, check: str, src: str, key: str, note: str = "") -> None:
+    """ScenarioError when ``x`` breaks ``check`` ('>0', '>=0', 'sign' or '' for none);
+    ``note`` follows the rule in the message (e.g. `` (a physical value)``)."""
+    if check == ">0" and not x > 0:
+        raise ScenarioError(src, key, f"must be > 0{note}, got {x!r}")
+    if check == ">=0" and not x >= 0:
+        raise ScenarioError(src, key, f"must be >= 0{note}, got {x!r}")
+    if check == "sign" and x not in (-1, 1):
+        raise ScenarioError(src, key, f"must be -1 or +1{note}, got {x!r}")
 
 
 def convert(cls: type, table: Any, src: str, prefix: str) -> Any:
     """Build dataclass ``cls`` from a TOML table, checking keys, types, lengths and ranges."""
-    if not isinstance(table, dict):
-        raise ScenarioError(src, prefix, f"must be a table, got {type(table).__name__}")
+    check_table(table, src, prefix)
     fields = {f.name: f for f in dataclasses.fields(cls)}
-    for key in table:
-        if key not in fields:
-            raise ScenarioError(
-                src, f"{prefix}.{key}", f"unknown key (known keys: {', '.join(fields)})"
-            )
+    check_keys(table, fields, src, prefix)
     values: dict[str, Any] = {}
     for name, f in fields.items():
         key = f"{prefix}.{name}"
@@ -60,6 +113,8 @@ def convert(cls: type, table: Any, src: str, prefix: str) -> Any:
 
 
 def convert_value(v: Any, meta: Any, src: str, key: str) -> Any:
+    """``v`` checked against ``meta`` (:func:`field_meta`) and converted: a float, an int, a str, a
+    bool or a tuple of floats."""
     kind, n, check = meta["kind"], meta["n"], meta["check"]
     if kind == "float":
         if not is_number(v):
@@ -78,8 +133,9 @@ def convert_value(v: Any, meta: Any, src: str, key: str) -> Any:
     elif kind == "str":
         if not isinstance(v, str):
             raise ScenarioError(src, key, f"expected a string, got {v!r}")
-        if meta["choices"] and v not in meta["choices"]:
-            raise ScenarioError(src, key, f"must be one of {', '.join(meta['choices'])}, got {v!r}")
+        choices = meta.get("choices", ())
+        if choices and v not in choices:
+            raise ScenarioError(src, key, f"must be one of {', '.join(choices)}, got {v!r}")
         return v
     else:  # vec
         if not isinstance(v, list) or not all(is_number(x) for x in v):
@@ -91,10 +147,5 @@ def convert_value(v: Any, meta: Any, src: str, key: str) -> Any:
     for x in items:
         if not math.isfinite(x):
             raise ScenarioError(src, key, f"must be finite, got {x!r}")
-        if check == ">0" and not x > 0:
-            raise ScenarioError(src, key, f"must be > 0, got {x!r}")
-        if check == ">=0" and not x >= 0:
-            raise ScenarioError(src, key, f"must be >= 0, got {x!r}")
-        if check == "sign" and x not in (-1, 1):
-            raise ScenarioError(src, key, f"must be -1 or +1, got {x!r}")
+        check_range(x, check, src, key)
     return out

@@ -27,11 +27,18 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import ScenarioError
+from dualarm.schema import check_range, check_table, convert_value, field_meta, is_number
 
 TRAINING, VALIDATION, SHAPING = 0, 1, 2
 """Seed streams: the N plants a robust plan is made on, the M fresh plants that check it, and
 the plants a robust topp or spline learns its shape from (independent of the other two)."""
 SETTINGS = ("samples", "validation", "confidence", "seed")
+_COUNTS = {
+    "samples": field_meta("int", check=">0"),
+    "validation": field_meta("int", check=">=0"),
+    "seed": field_meta("int", check=">=0"),
+}
+"""The integer settings and their ranges (:func:`dualarm.schema.convert_value`)."""
 DEFAULTS: dict[str, Any] = {"samples": 200, "validation": 1000, "confidence": 0.999, "seed": 0}
 MAX_SAMPLES = 100_000
 """The most plants ``samples``, ``validation`` (and ``robustness --samples``) may ask for: each
@@ -185,16 +192,10 @@ def parse_uncertainty(
     and the key: unknown parameter, wrong type or length, negative std, lo > hi, a bound or
     mean outside the key's range, samples <= 0, confidence outside (0, 1).
     """
-    if not isinstance(table, dict):
-        raise ScenarioError(src, "uncertainty", f"must be a table, got {type(table).__name__}")
+    check_table(table, src, "uncertainty")
     settings = {k: table.get(k, DEFAULTS[k]) for k in SETTINGS}
-    for k in ("samples", "validation", "seed"):
-        v = settings[k]
-        if not isinstance(v, int) or isinstance(v, bool):
-            raise ScenarioError(src, f"uncertainty.{k}", f"expected an integer, got {v!r}")
-        if v < (1 if k == "samples" else 0):
-            rng_text = "> 0" if k == "samples" else ">= 0"
-            raise ScenarioError(src, f"uncertainty.{k}", f"must be {rng_text}, got {v}")
+    for k, m in _COUNTS.items():
+        v = convert_value(settings[k], m, src, f"uncertainty.{k}")
         if k != "seed" and v > MAX_SAMPLES:
             raise ScenarioError(
                 src,
@@ -202,7 +203,7 @@ def parse_uncertainty(
                 f"must be at most {MAX_SAMPLES:,} (the cap), got {samples_estimate(v)}",
             )
     c = settings["confidence"]
-    if not _is_number(c) or not 0.0 < c < 1.0:
+    if not is_number(c) or not 0.0 < c < 1.0:
         raise ScenarioError(
             src, "uncertainty.confidence", f"must be a number in (0, 1) (open), got {c!r}"
         )
@@ -225,10 +226,6 @@ def parse_uncertainty(
 def _random(meta: Mapping[str, Any]) -> bool:
     """True for a plant key that may carry a distribution (a number or a vector)."""
     return meta["kind"] in ("float", "vec")
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def _parse_distribution(
@@ -276,9 +273,9 @@ def _parse_distribution(
 
 def _values(v: Any, size: int, src: str, where: str) -> tuple[float, ...]:
     """One number per component: a number (every component) or, for a vector key, a list."""
-    if _is_number(v):
+    if is_number(v):
         out = (float(v),) * max(size, 1)
-    elif isinstance(v, list) and size and all(_is_number(x) for x in v):
+    elif isinstance(v, list) and size and all(is_number(x) for x in v):
         if len(v) != size:
             raise ScenarioError(src, where, f"expected {size} values, got {len(v)}")
         out = tuple(float(x) for x in v)
@@ -292,7 +289,4 @@ def _values(v: Any, size: int, src: str, where: str) -> tuple[float, ...]:
 
 def _check_range(values: tuple[float, ...], check: str, src: str, where: str) -> None:
     for x in values:
-        if check == ">0" and not x > 0:
-            raise ScenarioError(src, where, f"must be > 0 (a physical value), got {x}")
-        if check == ">=0" and not x >= 0:
-            raise ScenarioError(src, where, f"must be >= 0 (a physical value), got {x}")
+        check_range(x, check, src, where, " (a physical value)")

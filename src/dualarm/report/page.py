@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dualarm.report.export import PathLike, atomic_path, ensure_dir, write_text_atomic
+from dualarm.schema import is_number
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go
@@ -98,8 +99,7 @@ def _cell(value: Any, col: Column, key: str) -> str:
         return "<td>-</td>"
     if col.fmt == "binding":
         return f'<td data-key="{html.escape(key)}">{html.escape(binding_text(value))}</td>'
-    number = isinstance(value, int | float) and not isinstance(value, bool)
-    if col.fmt == "s" or not number:
+    if col.fmt == "s" or not is_number(value):
         return f"<td>{html.escape(str(value))}</td>"
     text = format(value, col.fmt)
     return (

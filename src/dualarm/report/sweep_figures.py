@@ -34,6 +34,7 @@ from dualarm.errors import DualArmError
 from dualarm.report.axis_units import axis_label
 from dualarm.report.scene import base_scale, draw_bases, new_scene
 from dualarm.report.style import LEGEND, save_figure
+from dualarm.schema import is_number
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -313,7 +314,7 @@ def _levels(rows: Sequence[Mapping[str, Any]], col: str) -> list[Any]:
 
 
 def _numeric(levels: list[Any]) -> bool:
-    return bool(levels) and all(_is_number(v) for v in levels)
+    return bool(levels) and all(is_number(v) for v in levels)
 
 
 def _edges(levels: list[Any]) -> np.ndarray:
@@ -351,14 +352,10 @@ def _geometric(levels: list[Any]) -> bool:
 
 
 def _same(a: Any, b: Any) -> bool:
-    if _is_number(a) and _is_number(b):
+    if is_number(a) and is_number(b):
         return math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=1e-15)
     return a == b
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
-
-
 def _fmt(v: Any) -> str:
-    return f"{v:.4g}" if _is_number(v) else str(v)
+    return f"{v:.4g}" if is_number(v) else str(v)

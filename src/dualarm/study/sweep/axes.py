@@ -33,6 +33,7 @@ import numpy as np
 
 from dualarm.errors import ScenarioError
 from dualarm.scenario import ArmParams, PlantParams, Scenario
+from dualarm.schema import is_number
 from dualarm.uncertainty import SETTINGS as UNCERTAINTY_SETTINGS
 
 AXIS_KEYS = ("key", "index", "values", "linspace", "logspace")
@@ -179,7 +180,7 @@ def parse_axis(t: Any, src: str, where: str) -> Axis:
 
 
 def _spaced(v: Any, gen: str, src: str, where: str, label: str) -> list[float]:
-    ok = isinstance(v, list) and len(v) == 3 and all(_is_number(x) for x in v[:2])
+    ok = isinstance(v, list) and len(v) == 3 and all(is_number(x) for x in v[:2])
     if not ok or not isinstance(v[2], int) or isinstance(v[2], bool) or v[2] < 0:
         raise ScenarioError(src, where, f"{label}: expected [start, stop, count], got {v!r}")
     start, stop, count = float(v[0]), float(v[1]), int(v[2])
@@ -196,13 +197,13 @@ def _value(v: Any, kind: str, n: int, scalar: bool, src: str, where: str, label:
     """One axis value checked against the field's type (ranges are the case's business)."""
     bad = f"{label}: a value of the wrong type: "
     if kind in ("float", "vec") and scalar:
-        if not _is_number(v) or not math.isfinite(v):
+        if not is_number(v) or not math.isfinite(v):
             raise ScenarioError(src, where, bad + f"expected a number, got {v!r}")
         return float(v)
     if kind == "vec":
-        if _is_number(v) and math.isfinite(v):
+        if is_number(v) and math.isfinite(v):
             return float(v)
-        if not isinstance(v, list) or not all(_is_number(x) and math.isfinite(x) for x in v):
+        if not isinstance(v, list) or not all(is_number(x) and math.isfinite(x) for x in v):
             raise ScenarioError(src, where, bad + f"expected a number or {n} numbers, got {v!r}")
         if len(v) != n:
             raise ScenarioError(src, where, f"{label}: expected {n} values, got {len(v)} in {v}")
@@ -230,7 +231,3 @@ def check_overlaps(axes: tuple[Axis, ...], src: str) -> None:
                     f"{a.column} overlaps axes[{j}] ({axes[j].column}): each scenario value "
                     "may vary on one axis only",
                 )
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)

@@ -50,6 +50,7 @@ from dualarm.errors import ScenarioError
 from dualarm.plan.optimize import METHODS, optimize
 from dualarm.plan.search.duration_problem import LOOPS
 from dualarm.scenario import BUILTIN_SCENARIOS, Scenario, load_scenario
+from dualarm.schema import check_keys, check_table, convert_value, field_meta, is_number
 from dualarm.study.sweep.axes import Axis, check_overlaps, parse_axis
 from dualarm.trajectory import POLYNOMIAL_KINDS
 
@@ -158,7 +159,7 @@ def parse_sweep_spec(
     data: dict[str, Any], source: str = "", base_dir: str | Path = "."
 ) -> SweepSpec:
     """Validate parsed spec data; a scenario path is taken relative to ``base_dir``."""
-    _known(data, TOP_KEYS, source, "")
+    check_keys(data, TOP_KEYS, source, "")
     ref = data.get("scenario", "paper")
     if not isinstance(ref, str) or not ref:
         raise ScenarioError(source, "scenario", f"expected a scenario name or path, got {ref!r}")
@@ -172,16 +173,16 @@ def parse_sweep_spec(
     axes = tuple(parse_axis(a, source, f"axes[{i}]") for i, a in enumerate(raw_axes))
     check_overlaps(axes, source)
     run = _table(data, "run", source)
-    _known(run, RUN_KEYS, source, "run")
+    check_keys(run, RUN_KEYS, source, "run")
     output = _table(data, "output", source)
-    _known(output, OUTPUT_KEYS, source, "output")
+    check_keys(output, OUTPUT_KEYS, source, "output")
     return SweepSpec(
         scenario=base,
         plan=plan,
         axes=axes,
         source=source,
-        chunk_size=_int(run.get("chunk_size", 0), source, "run.chunk_size", 0),
-        retries=_int(run.get("retries", 3), source, "run.retries", 0),
+        chunk_size=_int(run.get("chunk_size", 0), source, "run.chunk_size"),
+        retries=_int(run.get("retries", 3), source, "run.retries"),
         figures=_bool(output.get("figures", True), source, "output.figures"),
     )
 
@@ -191,35 +192,25 @@ def robust_supported() -> bool:
     return "robust" in inspect.signature(optimize).parameters
 
 
-# ---- pieces -----------------------------------------------------------------------------------
-def _known(table: dict[str, Any], keys: tuple[str, ...], src: str, prefix: str) -> None:
-    for k in table:
-        if k not in keys:
-            where = f"{prefix}.{k}" if prefix else k
-            raise ScenarioError(src, where, f"unknown key (known keys: {', '.join(keys)})")
+# ---- pieces (the checks of dualarm.schema) ------------------------------------------------------
+_COUNT, _BOOL = field_meta("int", check=">=0"), field_meta("bool")
 
 
 def _table(data: dict[str, Any], name: str, src: str) -> dict[str, Any]:
-    t = data.get(name, {})
-    if not isinstance(t, dict):
-        raise ScenarioError(src, name, f"must be a table [{name}], got {type(t).__name__}")
-    return t
+    return check_table(data.get(name, {}), src, name, f"[{name}]")
 
 
-def _int(v: Any, src: str, key: str, least: int) -> int:
-    if not isinstance(v, int) or isinstance(v, bool) or v < least:
-        raise ScenarioError(src, key, f"expected an integer >= {least}, got {v!r}")
-    return v
+def _int(v: Any, src: str, key: str) -> int:
+    """An integer >= 0."""
+    return convert_value(v, _COUNT, src, key)
 
 
 def _bool(v: Any, src: str, key: str) -> bool:
-    if not isinstance(v, bool):
-        raise ScenarioError(src, key, f"expected true or false, got {v!r}")
-    return v
+    return convert_value(v, _BOOL, src, key)
 
 
 def _parse_plan(t: dict[str, Any], src: str) -> PlanSpec:
-    _known(t, PLAN_KEYS, src, "plan")
+    check_keys(t, PLAN_KEYS, src, "plan")
     kinds = t.get("trajectories", ["cubic", "quintic"])
     if isinstance(kinds, str):
         kinds = [kinds]
@@ -253,12 +244,8 @@ def _parse_plan(t: dict[str, Any], src: str) -> PlanSpec:
             "plan.robust",
             "robust sweeps need robust planning, which this installation of dualarm lacks",
         )
-    seed = _int(t.get("seed", 0), src, "plan.seed", 0)
+    seed = _int(t.get("seed", 0), src, "plan.seed")
     tol = t.get("tol", 1e-6)
-    if not _is_number(tol) or not 0 < tol < 1:
+    if not is_number(tol) or not 0 < tol < 1:
         raise ScenarioError(src, "plan.tol", f"expected a number in (0, 1) s, got {tol!r}")
     return PlanSpec(tuple(kinds), method, loop, robust, seed, float(tol))
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
