@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import dualarm
-from dualarm.scenario import ArmParams, dumps_scenario, load_scenario
+from dualarm.scenario import ArmParams, GraspParams, dumps_scenario, load_scenario
 
 PAPER_TEXT = resources.files("dualarm").joinpath("scenarios/paper.toml").read_text()
 
@@ -82,9 +82,15 @@ def test_realistic_loads_and_differs_only_in_plant():
     assert real.controller == paper.controller and real.optimizer == paper.optimizer
 
 
-@pytest.mark.parametrize("name", ["paper", "realistic"])
+@pytest.mark.parametrize("name", ["paper", "realistic", "uncertain", "grasp"])
 def test_dumps_round_trip(tmp_path, name):
-    sc = load_scenario(name)
+    """dumps_scenario (tomli-w) reads back to an equal scenario, [grasp] and [uncertainty]
+    included."""
+    if name == "grasp":
+        grasp = GraspParams(normal_force=(1.0, 60.0), friction=0.5, moment_max=2.0)
+        sc = load_scenario("uncertain").replace(grasp=grasp)
+    else:
+        sc = load_scenario(name)
     path = tmp_path / f"{name}.toml"
     path.write_text(dumps_scenario(sc), encoding="utf-8")
     back = load_scenario(path)

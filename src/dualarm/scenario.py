@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomli_w
 
 from dualarm.errors import ScenarioError
 from dualarm.grasp_section import GraspParams, parse_grasp
@@ -341,28 +342,9 @@ def as_scenario(scenario: Scenario | str | Path) -> Scenario:
 
 
 def dumps_scenario(sc: Scenario) -> str:
-    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario."""
-    d = sc.to_dict()
-    lines = [f"name = {_toml(d['name'])}", f"gravity = {_toml(d['gravity'])}"]
-    for arm in d["arms"]:
-        lines += ["", "[[arms]]"] + [f"{k} = {_toml(v)}" for k, v in arm.items()]
-    for sec in _SECTIONS:
-        lines += ["", f"[{sec}]"] + [f"{k} = {_toml(v)}" for k, v in d[sec].items()]
-    if sc.grasp is not None:
-        lines += ["", "[grasp]"] + [f"{k} = {_toml(v)}" for k, v in d["grasp"].items()]
-    if sc.uncertainty is not None:
-        lines += ["", *sc.uncertainty.toml_lines()]
-    return "\n".join(lines) + "\n"
-
-
-def _toml(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml(x) for x in v) + "]"
-    return repr(v)
+    """The scenario as TOML text (written by tomli-w) that :func:`load_scenario` reads back to an
+    equal scenario."""
+    return tomli_w.dumps(sc.to_dict())
 
 
 def as_array(values: tuple[float, ...]) -> np.ndarray:

@@ -133,13 +133,6 @@ class UncertaintyParams:
         d.update({dist.key: dist.to_dict() for dist in self.distributions})
         return d
 
-    def toml_lines(self) -> list[str]:
-        """The section as TOML text lines, ``[uncertainty]`` header first."""
-        lines = ["[uncertainty]"] + [f"{k} = {getattr(self, k)!r}" for k in SETTINGS]
-        for dist in self.distributions:
-            lines.append(f"{dist.key} = {_inline(dist.to_dict())}")
-        return lines
-
     def sample_values(
         self,
         nominal: Mapping[str, Any],
@@ -171,14 +164,6 @@ class UncertaintyParams:
                 values["control_period"] = max(1, round(values["control_period"] / dt)) * dt
             out.append(values)
         return out
-
-
-def _inline(v: Any) -> str:
-    if isinstance(v, dict):
-        return "{ " + ", ".join(f"{k} = {_inline(x)}" for k, x in v.items()) + " }"
-    if isinstance(v, list):
-        return "[" + ", ".join(_inline(x) for x in v) + "]"
-    return repr(float(v))
 
 
 # ---- parsing -------------------------------------------------------------------------------------

@@ -5,8 +5,10 @@ written are refused before the plan (exit 2)."""
 from __future__ import annotations
 
 import re
+import tomllib
 
 import pytest
+import tomli_w
 from typer.testing import CliRunner
 
 from dualarm.cli import app
@@ -18,9 +20,12 @@ runner = CliRunner()
 def weak(tmp_path_factory):
     """paper with joint 1's torque limit at 12 N m: it needs 20.31 N m to hold at the goal."""
     r = runner.invoke(app, ["scenario", "show", "paper"])
-    text = r.stdout.replace("torque_max = [30.0, 30.0, 30.0]", "torque_max = [12.0, 30.0, 30.0]")
+    data = tomllib.loads(r.stdout)
+    for arm in data["arms"]:
+        assert arm["torque_max"] == [30.0, 30.0, 30.0]
+        arm["torque_max"][0] = 12.0
     f = tmp_path_factory.mktemp("weak") / "weak.toml"
-    f.write_text(text)
+    f.write_text(tomli_w.dumps(data))
     return f
 
 

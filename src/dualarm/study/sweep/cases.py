@@ -7,8 +7,8 @@ gives the same one-line error as a bad file; then the straight path is checked f
 the planner does first). A case that fails either is *invalid*: its rows carry the reason and
 it is never planned. :func:`run_case` plans one case, one :func:`dualarm.plan.optimize` call per
 trajectory kind with one :class:`~dualarm.sim.ClosedLoop` built for the case. Every row has a
-resume key: a hash of the case's resolved scenario (its :func:`~dualarm.scenario.dumps_scenario`
-text) and of the planning. Units: s.
+resume key: a hash of the case's resolved scenario (its frozen canonical text,
+:func:`~dualarm.study.sweep.scenario_key.scenario_key_text`) and of the planning. Units: s.
 """
 
 from __future__ import annotations
@@ -24,8 +24,9 @@ from dualarm.plan.optimize import optimize
 from dualarm.plan.path.path_checks import check_path, is_rest_to_rest
 from dualarm.plan.result import PlanResult
 from dualarm.progress import tell
-from dualarm.scenario import Scenario, dumps_scenario, parse_scenario
+from dualarm.scenario import Scenario, parse_scenario
 from dualarm.sim import ClosedLoop
+from dualarm.study.sweep.scenario_key import scenario_key_text
 from dualarm.study.sweep.spec import PlanSpec, SweepSpec
 
 STATUSES = ("ok", "infeasible", "invalid", "error")
@@ -94,10 +95,10 @@ def resolve_case(spec: SweepSpec, index: int, values: tuple[Any, ...]) -> Case:
     try:
         sc = parse_scenario(data, spec.scenario.source)
     except DualArmError as exc:
-        text = json.dumps({"base": dumps_scenario(spec.scenario), "params": params}, default=str)
+        text = json.dumps({"base": scenario_key_text(spec.scenario), "params": params}, default=str)
         keys = tuple(row_key(text, spec.plan, k) for k in spec.plan.trajectories)
         return Case(index, params, None, one_line(exc), keys)
-    keys = tuple(row_key(dumps_scenario(sc), spec.plan, k) for k in spec.plan.trajectories)
+    keys = tuple(row_key(scenario_key_text(sc), spec.plan, k) for k in spec.plan.trajectories)
     try:
         _check_reach(sc)
     except InfeasibleError:

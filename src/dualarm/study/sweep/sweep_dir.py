@@ -17,7 +17,7 @@ from typing import Any
 
 from dualarm.errors import OutputError
 from dualarm.report.export import ensure_dir, write_json_atomic
-from dualarm.scenario import dumps_scenario
+from dualarm.study.sweep.scenario_key import scenario_key_text
 from dualarm.study.sweep.spec import SweepSpec
 
 MARKER = ".dualarm-sweep.json"
@@ -27,7 +27,7 @@ SWEEP_FILES = ("parts", "results.parquet", "results.csv", "figures", MARKER)
 def spec_identity(spec: SweepSpec) -> str:
     """A hash of what decides a sweep's rows: base scenario, planning, axes with values."""
     data = {
-        "scenario": dumps_scenario(spec.scenario),
+        "scenario": scenario_key_text(spec.scenario),
         "plan": spec.plan.to_dict(),
         "axes": [[a.key, a.index, [repr(v) for v in a.values]] for a in spec.axes],
     }
