@@ -1,9 +1,9 @@
 """The layer rules of docs/architecture.md, read from the imports of every module under src/.
 
 Imports run one way: cli -> study -> {report, plan} -> sim -> control -> {model, trajectory}
--> scenario -> grasp_section (its [grasp] section) -> {uncertainty (the schema of scenario's
-[uncertainty] section), schema (typed fields, TOML tables to dataclasses)} -> {errors,
-progress, version}. Peers in braces do not import each other. Besides the order:
+-> scenario -> grasp_section (its [grasp] section) -> uncertainty (the schema of scenario's
+[uncertainty] section) -> schema (the one validation mechanism: typed fields, TOML tables to
+dataclasses) -> {errors, progress, version}. Peers in braces do not import each other. Besides the order:
 - nothing inside the package imports the package root (``dualarm/__init__.py``);
 - outside ``sim`` no module imports the compiled kernels; ``plan`` imports ``dualarm.sim``
   itself (its public names), no submodule of it;
@@ -37,7 +37,7 @@ LAYERS = {
     "scenario": 2,
     "scenarios": 2,
     "grasp_section": 1.7,
-    "uncertainty": 1.5,
+    "uncertainty": 1.6,
     "schema": 1.5,
     "errors": 1,
     "progress": 1,
@@ -197,3 +197,13 @@ def test_the_checker_finds_each_kind_of_violation(tmp_path: Path) -> None:
     assert "cli.py:1: dualarm.cli or dualarm.widgets has no layer" in found
     assert "dualarm/__init__.py" not in found  # the root re-exports lazily by design
     assert "plan/__init__.py:2" not in found  # version is a module, not the root
+
+
+def test_module_names_are_unique():
+    """No two modules of the package share a file name (``__init__.py`` aside): a name says
+    which module it is without its folder (docs/architecture.md)."""
+    seen: dict[str, list[str]] = {}
+    for path in sorted((SRC / "dualarm").rglob("*.py")):
+        if path.name != "__init__.py":
+            seen.setdefault(path.name, []).append(str(path.relative_to(SRC)))
+    assert {n: p for n, p in seen.items() if len(p) > 1} == {}

@@ -277,7 +277,7 @@ def _run_with_progress(
     CMA-ES evaluations out of the budget, bisection rounds (not the robust one, which bisects
     the brackets of its rounds), and the steps the planners tell of (robust rounds, plants,
     validation, closed-loop verification of topp, spline and free)."""
-    from dualarm.cli.progress import search_progress, spinner
+    from dualarm.cli.progress_display import search_progress, spinner
     from dualarm.plan.kinds.registry import get_kind
     from dualarm.plan.kinds.spline import BUDGET
     from dualarm.plan.optimize import optimize as run_opt
@@ -310,7 +310,7 @@ def _result_figures(sc: Any, res: Any, out: Path, prefix: str = "") -> Path:
     from dualarm.report.page_sections import plan_page, write_page
     from dualarm.sim.simulate import simulate as run_sim
 
-    ro = run_sim(sc, res.reference, closed_loop=res.closed_loop)
+    ro = run_sim(sc, res.reference)
     files = rollout_figures(
         ro, str(out), prefix=prefix, binding=res.binding.to_dict() if res.binding else None
     )
