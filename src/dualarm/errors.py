@@ -75,8 +75,8 @@ def distinct(value: float, *others: float, digits: int = 4) -> list[str]:
     return [repr(v) for v in nums]
 
 
-def _fmt(pose: object) -> str:
+def _fmt(pose: Any) -> str:
     try:
-        return "[" + ", ".join(f"{float(v):.6g}" for v in pose) + "]"  # type: ignore[union-attr]
+        return "[" + ", ".join(f"{float(v):.6g}" for v in pose) + "]"
     except TypeError:
         return str(pose)

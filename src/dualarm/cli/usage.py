@@ -29,7 +29,7 @@ EXIT_CODES = (
 def usage_line(exc: Any) -> str:
     """One line for a click error: the command, click's message, where the help is."""
     message = " ".join(exc.format_message().split())
-    names = []
+    names: list[str] = []
     ctx = getattr(exc, "ctx", None)
     while ctx is not None and ctx.parent is not None:  # the root is the program itself
         names.insert(0, ctx.info_name)

@@ -45,7 +45,8 @@ def estimate_object_state(
     q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
     J = system.jacobians(q)  # (2, 3, 3)
     turns = _turns(system)
-    poses, rates = [], []
+    poses: list[np.ndarray] = []
+    rates: list[np.ndarray] = []
     for i in range(2):
         pose = system.object_pose(q, i)
         pose[2] -= turns[i]

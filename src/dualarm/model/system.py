@@ -18,6 +18,8 @@ the wrong shape raises ValueError naming it and the expected shape (:mod:`dualar
 
 from __future__ import annotations
 
+from typing import Any, Literal, overload
+
 import numpy as np
 
 from dualarm.errors import UnreachableError, distinct
@@ -309,6 +311,27 @@ class DualArmSystem:
             h=h,
         )
 
+    @overload
+    def inverse_dynamics(
+        self,
+        z: np.ndarray,
+        zd: np.ndarray,
+        zdd: np.ndarray,
+        q: np.ndarray | None = None,
+        return_wrench: Literal[False] = False,
+    ) -> np.ndarray: ...
+
+    @overload
+    def inverse_dynamics(
+        self,
+        z: np.ndarray,
+        zd: np.ndarray,
+        zdd: np.ndarray,
+        q: np.ndarray | None = None,
+        *,
+        return_wrench: Literal[True],
+    ) -> tuple[np.ndarray, np.ndarray]: ...
+
     def inverse_dynamics(
         self,
         z: np.ndarray,
@@ -379,7 +402,7 @@ def _nearest(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return q + TWO_PI * np.round((ref - q) / TWO_PI)
 
 
-def _first(mask: np.ndarray) -> int | tuple[int, ...]:
+def _first(mask: Any) -> int | tuple[int, ...]:
     if mask.ndim == 0:
         return ()
     idx = np.argwhere(mask)[0]

@@ -144,10 +144,11 @@ def animate(
 
         # Saving grabs each frame with savefig, which draws it; the extra draw_idle that
         # FuncAnimation requests after every frame is wasted work on this private canvas.
-        fig.canvas.draw_idle = lambda *args, **kwargs: None
+        fig.canvas.draw_idle = lambda *args, **kwargs: None  # type: ignore[method-assign]
         with atomic_path(path, suffix=".gif") as tmp:
             anim = FuncAnimation(fig, update, frames=idx, blit=False, repeat=False)
-            anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=dpi)
+            writer = PillowWriter(fps=fps)  # type: ignore[arg-type]  # a float rate works
+            anim.save(str(tmp), writer=writer, dpi=dpi)
     finally:
         fig.clear()
     return str(path)

@@ -8,7 +8,7 @@ API only; the file is written atomically. Units: s, N m.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,7 +19,10 @@ if TYPE_CHECKING:
 
 __all__ = ["distribution_torques_figure"]
 
-_STYLES = {"min_norm": {"linestyle": (0, (4, 2)), "linewidth": 1.1}, "optimal": {"linewidth": 1.5}}
+_STYLES: dict[str, dict[str, Any]] = {
+    "min_norm": {"linestyle": (0, (4, 2)), "linewidth": 1.1},
+    "optimal": {"linewidth": 1.5},
+}
 _LABELS = {"min_norm": "min_norm (E⁺, the paper's)", "optimal": "optimal internal wrench"}
 
 

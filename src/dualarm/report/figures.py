@@ -11,6 +11,7 @@ Agg canvas): no pyplot, no global state, no GUI. Every file is written atomicall
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -172,7 +173,7 @@ def _joint_figure(
             None if hi is None else hi[sl],
             limit_labels[0],
             [limit_labels[1].format(sym=s) for s in syms],
-            lambda js, syms=syms: limit_labels[1].format(sym=", ".join(syms[j] for j in js)),
+            partial(_joined_label, limit_labels[1], syms),
         )
         if binding is not None and binding["kind"] == kind and int(binding["arm"]) == i + 1:
             _mark_binding(ax, binding)
@@ -287,10 +288,16 @@ def _contact_forces(rollout: Rollout, lim: Limits, binding: BindingMap, title: s
     return fig
 
 
+def _joined_label(template: str, syms: list[str], js: list[int]) -> str:
+    """``template`` naming the joints ``js`` of ``syms`` together (a limit shared by several)."""
+    return template.format(sym=", ".join(syms[j] for j in js))
+
+
 def _grasp_limit_lines(axes: Any, rollout: Rollout) -> None:
     """The scenario's grasp limits (DESIGN §13) on the contact-wrench panels: f_min and f_max
     on the normal forces, ±μ f_i (each arm's own, it moves with f_i) on the tangential forces,
     ±m_max on the moments."""
+    assert rollout.grasp is not None
     fmin, fmax, mu, mmax = rollout.grasp[:4]
     dash = {"linestyle": "--", "linewidth": 1.0}
     for v, name in ((fmin, "$f_{min}$"), (fmax, "$f_{max}$")):

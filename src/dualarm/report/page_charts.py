@@ -189,7 +189,7 @@ def _sweep_map(
             go.Heatmap(
                 x=[_fmt(v) for v in lx],
                 y=[_fmt(v) for v in ly],
-                z=np.where(np.isfinite(T), T, None).tolist(),
+                z=np.where(np.isfinite(T), T, None).tolist(),  # type: ignore[call-overload]
                 text=text,
                 zmin=lo,
                 zmax=hi if hi > lo else lo + 1.0,

@@ -47,7 +47,7 @@ def plan_table(plan: RobotPlan) -> tuple[list[str], np.ndarray]:
     """(header, rows (N, 34 or 40)) of a plan."""
     cols = [plan.t, plan.z, plan.zd, plan.zdd, plan.q, plan.qd, plan.qdd, plan.tau]
     internal = plan.internal_wrench is not None
-    if internal:
+    if plan.internal_wrench is not None:
         cols.append(plan.internal_wrench)
     rows = np.column_stack(cols)
     return plan_columns(internal), rows + 0.0  # + 0.0: no "-0" in the file

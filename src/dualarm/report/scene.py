@@ -10,7 +10,7 @@ pyplot). Units: m, rad.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -141,9 +141,9 @@ def new_scene(
     ax: Axes,
     system: DualArmSystem,
     *,
-    colors: tuple[str, str] | None = None,
+    colors: tuple[Any, Any] | None = None,
     alpha: float = 1.0,
-    box_face: str | None = None,
+    box_face: Any = None,
     ghost: bool = True,
     zorder: float = 3.0,
 ) -> Scene:

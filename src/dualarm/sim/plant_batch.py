@@ -46,12 +46,15 @@ def _standard_normals(seed: int, n_blocks: int) -> np.ndarray:
     global _drawn_bytes
     with _DRAWN_LOCK:
         entry = _DRAWN.pop(seed, None)
-        rng, raw = entry if entry is not None else (np.random.default_rng(seed), None)
-        have = 0 if raw is None else len(raw) // NOISE_BLOCK
+        if entry is None:
+            rng, raw = np.random.default_rng(seed), np.empty((0, 12))
+        else:
+            rng, raw = entry
+        have = len(raw) // NOISE_BLOCK
         if have < n_blocks:
             more = [rng.standard_normal((NOISE_BLOCK, 12)) for _ in range(n_blocks - have)]
-            _drawn_bytes -= 0 if raw is None else raw.nbytes
-            raw = np.concatenate(more if raw is None else [raw, *more])
+            _drawn_bytes -= raw.nbytes
+            raw = np.concatenate([raw, *more])
             raw.flags.writeable = False
             _drawn_bytes += raw.nbytes
         _DRAWN[seed] = (rng, raw)

@@ -274,7 +274,7 @@ class TwinLoop:
                 rhs = self.closed_loop_rhs(traj, None, (ta, tb))
                 inside = np.flatnonzero((t >= ta) & (t <= tb))
                 Y[inside], y = self._solve(rhs, ta, tb, y, t[inside])
-        elif self.every == 0:
+        elif self.every == 0 and noise is not None:
             # continuous control, noise row k held over [t_k, t_k+1]
             for k in range(n - 1):
                 y = Y[k]

@@ -94,6 +94,7 @@ def robust_figures(
     if r is None:
         return []
     mc = monte_carlo(sc, res.reference, r.samples, stream=TRAINING, envelope=True)
+    assert mc.envelope is not None
     title = f"{sc.name} {res.trajectory} {res.method}, robust $T_f$ = {res.duration:.5g} s"
     return envelope_figures(
         sc,

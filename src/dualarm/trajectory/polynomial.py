@@ -8,6 +8,7 @@ exactly as the paper prints them. Units: m, rad, s.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dualarm.errors import SimulationError
 from dualarm.scenario import Scenario
@@ -28,13 +29,13 @@ def check_polynomial_kind(kind: str) -> str:
 
 def polynomial_coefficients(
     kind: str,
-    start: np.ndarray,
-    goal: np.ndarray,
+    start: ArrayLike,
+    goal: ArrayLike,
     duration: float,
-    start_velocity: np.ndarray | None = None,
-    goal_velocity: np.ndarray | None = None,
-    start_acceleration: np.ndarray | None = None,
-    goal_acceleration: np.ndarray | None = None,
+    start_velocity: ArrayLike | None = None,
+    goal_velocity: ArrayLike | None = None,
+    start_acceleration: ArrayLike | None = None,
+    goal_acceleration: ArrayLike | None = None,
 ) -> np.ndarray:
     """Coefficients a_k (3, deg+1), ascending powers of (t - t0), of eq. 15 (cubic) or 17 (quintic).
 
@@ -60,7 +61,7 @@ def polynomial_coefficients(
     return np.stack([z0, v0, acc0 / 2.0, a3, a4, a5], axis=-1)
 
 
-def _vec(v: np.ndarray | None, name: str) -> np.ndarray:
+def _vec(v: ArrayLike | None, name: str) -> np.ndarray:
     if v is None:
         return np.zeros(3)
     a = np.asarray(v, dtype=float)
@@ -71,14 +72,14 @@ def _vec(v: np.ndarray | None, name: str) -> np.ndarray:
 
 def polynomial_trajectory(
     kind: str,
-    start: np.ndarray,
-    goal: np.ndarray,
+    start: ArrayLike,
+    goal: ArrayLike,
     duration: float,
     *,
-    start_velocity: np.ndarray | None = None,
-    goal_velocity: np.ndarray | None = None,
-    start_acceleration: np.ndarray | None = None,
-    goal_acceleration: np.ndarray | None = None,
+    start_velocity: ArrayLike | None = None,
+    goal_velocity: ArrayLike | None = None,
+    start_acceleration: ArrayLike | None = None,
+    goal_acceleration: ArrayLike | None = None,
     t0: float = 0.0,
 ) -> Trajectory:
     """The paper's cubic (eq. 14-15) or quintic (eq. 16-17) from ``start`` to ``goal`` in

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.controller import WORK as CONTROLLER_WORK
@@ -103,7 +104,7 @@ def loop_jacobian(
     return jac if _jacobian(*args, z, zd, bool(continuous), jac) else None
 
 
-def fastest_mode(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
+def fastest_mode(args: tuple, start: ArrayLike, goal: ArrayLike, continuous: bool) -> float:
     """Largest |λ| [1/s] of the closed loop's linearisation at POSES poses along start -> goal
     (NaN when none is reachable)."""
     start, goal = np.asarray(start, float), np.asarray(goal, float)
@@ -132,10 +133,11 @@ _RATES: dict[bytes, float] = {}
 """Fastest modes already estimated, keyed on the packed loop (a scenario is simulated often)."""
 
 
-def _known_rate(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bool) -> float:
+def _known_rate(args: tuple, start: ArrayLike, goal: ArrayLike, continuous: bool) -> float:
     """:func:`fastest_mode`, remembered by the bytes of its inputs (at most RATES_KEPT loops)."""
     parts = [np.ascontiguousarray(a, dtype=float).tobytes() for a in args[:5]]
-    parts.append(np.array([args[5], *start, *goal, float(continuous)], dtype=float).tobytes())
+    ends = (*np.asarray(start, dtype=float), *np.asarray(goal, dtype=float))
+    parts.append(np.array([args[5], *ends, float(continuous)], dtype=float).tobytes())
     key = b"|".join(parts)
     rate = _RATES.get(key)
     if rate is None:
@@ -146,7 +148,7 @@ def _known_rate(args: tuple, start: np.ndarray, goal: np.ndarray, continuous: bo
 
 
 def integration_substeps(
-    args: tuple, start: np.ndarray, goal: np.ndarray, dt: float, continuous: bool, source: str = ""
+    args: tuple, start: ArrayLike, goal: ArrayLike, dt: float, continuous: bool, source: str = ""
 ) -> tuple[float, int]:
     """(fastest mode [1/s], RK4 steps per sample period dt) of a closed loop; ``args`` as for
     :func:`loop_jacobian`.

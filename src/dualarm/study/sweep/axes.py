@@ -89,7 +89,7 @@ class Axis:
                 table[self.field] = value
 
 
-def _sections() -> dict[str, type]:
+def _sections() -> dict[str, Any]:
     """The scenario's tables by name (``object``, ``task``, ...), from its type hints."""
     hints = typing.get_type_hints(Scenario)
     return {k: v for k, v in hints.items() if dataclasses.is_dataclass(v)}
