@@ -3,7 +3,7 @@
 Imports run one way: cli -> study -> {report, plan} -> sim -> control -> {model, trajectory}
 -> scenario -> grasp_section (its [grasp] section) -> {uncertainty (the schema of scenario's
 [uncertainty] section), schema (typed fields, TOML tables to dataclasses)} -> {errors,
-progress, version}. Peers in braces do not import each other. Besides the order:
+names (of the kinds, methods, loops), progress, version}. Peers in braces do not import each other. Besides the order:
 - nothing inside the package imports the package root (``dualarm/__init__.py``);
 - outside ``sim`` no module imports the compiled kernels; ``plan`` imports ``dualarm.sim``
   itself (its public names), no submodule of it;
@@ -38,6 +38,7 @@ LAYERS = {
     "uncertainty": 1.5,
     "schema": 1.5,
     "errors": 1,
+    "names": 1,
     "progress": 1,
     "version": 1,
 }

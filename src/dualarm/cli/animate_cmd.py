@@ -18,12 +18,13 @@ from dualarm.cli.common import (
 )
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError
+from dualarm.names import KindName
 
 
 @app.command(epilog=EXIT_CODES)
 @guarded
 def animate(
-    trajectory: KindOpt = "quintic",
+    trajectory_name: KindOpt = KindName.QUINTIC,
     duration: Annotated[
         float | None, typer.Option("--duration", "-T", help="Motion time T_f in s.")
     ] = None,
@@ -60,6 +61,7 @@ def animate(
     from dualarm.sim import ClosedLoop
     from dualarm.sim.simulate import simulate as run_sim
 
+    trajectory = str(trajectory_name)  # plain text from here on (names, labels, files)
     check_kind(trajectory)
     if (duration is None) == (not optimal):
         raise DualArmError("give exactly one of --duration T or --optimal")

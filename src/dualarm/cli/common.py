@@ -21,8 +21,9 @@ import typer
 from dualarm.cli.output import silence_stdout
 from dualarm.cli.usage import EXIT_CODES, OneLineErrors
 
-__all__ = ["EXIT_CODES", "app", "check_kind", "file_tag", "guarded", "scenario_app"]
+__all__ = ["EXIT_CODES", "app", "check_kind", "file_tag", "guarded", "plain", "scenario_app"]
 from dualarm.errors import DualArmError
+from dualarm.names import KindName
 
 app = typer.Typer(
     name="dualarm",
@@ -76,7 +77,7 @@ VelocityScaleOpt = Annotated[
     ),
 ]
 KindOpt = Annotated[
-    str,
+    KindName,
     typer.Option(
         "--trajectory",
         "-t",
@@ -144,6 +145,12 @@ def file_tag(*parts: object) -> str:
     other than letters, digits, ``.``, ``-`` become ``_``."""
     text = "_".join(str(p) for p in parts if str(p))
     return re.sub(r"[^A-Za-z0-9.-]+", "_", text) + "_"
+
+
+def plain(name: str | None) -> str | None:
+    """A name option's value (an enum of :mod:`dualarm.names`) as its plain text,
+    what the command passes on and writes; None stays None."""
+    return None if name is None else str(name)
 
 
 def check_kind(kind: str, method: str | None = None) -> None:

@@ -22,12 +22,14 @@ from dualarm.cli.common import (
     file_tag,
     format_plant,
     guarded,
+    plain,
 )
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.names import KindName, Loop, Method
 
 MethodOpt = Annotated[
-    str | None,
+    Method | None,
     typer.Option(
         "--method",
         "-m",
@@ -36,7 +38,7 @@ MethodOpt = Annotated[
     ),
 ]
 LoopOpt = Annotated[
-    str | None,
+    Loop | None,
     typer.Option(
         "--loop",
         help="closed (controller in the loop; default, and the only loop of topp, spline "
@@ -93,9 +95,9 @@ RobustOpt = Annotated[
 @app.command(epilog=EXIT_CODES)
 @guarded
 def optimize(
-    trajectory: KindOpt = "quintic",
-    method: MethodOpt = None,
-    loop: LoopOpt = None,
+    trajectory_name: KindOpt = KindName.QUINTIC,
+    method_name: MethodOpt = None,
+    loop_name: LoopOpt = None,
     seed: SeedOpt = 0,
     budget: BudgetOpt = None,
     scenario: ScenarioOpt = "paper",
@@ -139,9 +141,9 @@ def optimize(
     from dualarm.report.plan_export import write_plan_csv
     from dualarm.scenario import load_scenario
 
+    # plain text from here on (names, labels, files); typer has checked each is a choice
+    trajectory, method, loop = str(trajectory_name), plain(method_name), plain(loop_name)
     check_kind(trajectory, method)
-    if loop is not None and loop not in ("closed", "open"):
-        raise DualArmError(f"--loop must be closed or open, got {loop!r}")
     if budget is not None and budget < 1:
         raise DualArmError(f"--budget must be >= 1, got {budget}")
     if rate is not None and not (np.isfinite(rate) and rate > 0):

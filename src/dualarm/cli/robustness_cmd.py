@@ -17,6 +17,7 @@ from dualarm.cli.common import (
     guarded,
 )
 from dualarm.cli.output import say
+from dualarm.names import KindName
 
 
 @app.command(epilog=EXIT_CODES)
@@ -25,8 +26,8 @@ def robustness(
     duration: Annotated[
         float | None, typer.Option("--duration", "-T", help="Motion time T_f in seconds.")
     ] = None,
-    trajectory: Annotated[
-        str | None,
+    trajectory_name: Annotated[
+        KindName | None,
         typer.Option(
             "--trajectory",
             "-t",
@@ -104,11 +105,11 @@ def robustness(
             "give exactly one of --duration T, --plan FILE.csv or --from RESULT.json"
             + (f" (got {' and '.join(given)})" if given else "")
         )
-    if trajectory is not None and duration is None:
+    if trajectory_name is not None and duration is None:
         raise DualArmError(
             f"--trajectory names a kind for --duration: leave it out with {given[0]}"
         )
-    trajectory = trajectory or "quintic"
+    trajectory = str(trajectory_name or KindName.QUINTIC)  # plain text from here on
     check_kind(trajectory)
     sc = load_scenario(scenario)
     spec = require_uncertainty(sc, "dualarm robustness")

@@ -21,6 +21,7 @@ from dualarm.cli.common import (
 )
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError
+from dualarm.names import KindName
 
 MIN_STEPS = 10
 """Fewest simulation steps a --duration may span."""
@@ -33,7 +34,7 @@ def simulate(
         float | None, typer.Option("--duration", "-T", help="Motion time T_f in s.")
     ] = None,
     trajectory: Annotated[
-        str | None,
+        KindName | None,
         typer.Option(
             "--trajectory",
             "-t",
@@ -185,7 +186,7 @@ def _reference(
         return tr, f"reference {reference.name}"
     if smooth is not None:
         raise DualArmError("--smooth applies to --reference FILE.csv only")
-    kind = kind or "quintic"
+    kind = str(kind or KindName.QUINTIC)  # plain text from here on (the label, the JSON)
     check_kind(kind)
     assert duration is not None
     if not (np.isfinite(duration) and duration > 0):

@@ -10,6 +10,7 @@ import typer
 from dualarm.cli.common import EXIT_CODES, DebugOpt, ScenarioOpt, app, check_kind, guarded
 from dualarm.cli.output import say
 from dualarm.errors import DualArmError
+from dualarm.names import KindName
 
 
 def parse_durations(text: str) -> list[float]:
@@ -45,8 +46,8 @@ def parse_span(text: str) -> tuple[float, float, int]:
 @app.command(epilog=EXIT_CODES)
 @guarded
 def tradeoff(
-    trajectory: Annotated[
-        str,
+    trajectory_name: Annotated[
+        KindName,
         typer.Option(
             "--trajectory",
             "-t",
@@ -54,7 +55,7 @@ def tradeoff(
             "minimum; the motions at each duration are spline time laws along the straight "
             "path), or free (the free-path OCP with T fixed and the objective as its cost).",
         ),
-    ] = "spline",
+    ] = KindName.SPLINE,
     objective: Annotated[
         str,
         typer.Option(
@@ -115,6 +116,7 @@ def tradeoff(
     from dualarm.report.tradeoff_front import front_figure, write_front_table
     from dualarm.scenario import load_scenario
 
+    trajectory = str(trajectory_name)  # plain text from here on (the front's rows and files)
     check_kind(trajectory)
     check_tradeoff_kind(trajectory)
     check_objective(objective)

@@ -12,7 +12,9 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
+from dualarm.names import KindName, Loop, Method
 from dualarm.plan.kinds.cubic_quintic import METHODS, ga_options
+from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.registry import Kind, get_kind
 from dualarm.plan.noise_note import noise_notes
 from dualarm.plan.result import PlanResult
@@ -28,9 +30,9 @@ __all__ = ["METHODS", "ga_options", "optimize"]
 
 def optimize(
     scenario: Scenario | str,
-    trajectory: str = "quintic",
-    method: str | None = None,
-    loop: str | None = None,
+    trajectory: KindName | str = KindName.QUINTIC,
+    method: Method | str | None = None,
+    loop: Loop | str | None = None,
     seed: int = 0,
     *,
     bounds: tuple[float, float] | None = None,
@@ -46,6 +48,9 @@ def optimize(
     Parameters
     ----------
     trajectory : a kind of :mod:`dualarm.plan.kinds.registry`: cubic, quintic, topp, spline, free
+        (a :class:`~dualarm.names.KindName` or its text; likewise ``method`` and
+        ``loop``, :class:`~dualarm.names.Method` and ``Loop``; the result carries
+        the plain text)
     method : None for the kind's own default; cubic/quintic: "ga" (default; the paper's
         genetic algorithm, MATLAB ga semantics), "bisect" (to ``tol`` seconds) or "exact" (the
         open-loop optimum in closed form); topp: "lp"; spline: "cmaes"; free: "ocp"
@@ -80,7 +85,9 @@ def optimize(
     seed = check_seed(seed)
     kind = get_kind(trajectory)
     method = kind.check_method(method)
-    loop, lo, hi = _checked(sc, kind, method, loop, bounds, closed_loop)
+    loop, lo, hi = _checked(
+        sc, kind, method, None if loop is None else str(loop), bounds, closed_loop
+    )
     if robust:
         planner = _robust_planner(sc, kind, method, loop, plants)
     else:
@@ -89,7 +96,7 @@ def optimize(
             plants = plants.closed_loops
     result = planner(
         sc,
-        kind.name,
+        str(kind.name),
         method,
         loop,
         seed,
@@ -125,7 +132,7 @@ def _checked(
 ) -> tuple[str, float, float]:
     """The loop (the method's or the kind's default when None) and the bounds, checked."""
     if loop is None:
-        loop = "open" if method == "exact" else kind.loops[0]
+        loop = Loop.OPEN if method == Method.EXACT else kind.loops[0]
     if loop not in kind.loops:
         raise DualArmError(
             f"loop {loop!r} is not one of the {kind.name} kind's loops ({', '.join(kind.loops)})"
@@ -135,15 +142,13 @@ def _checked(
         raise DualArmError(f"duration bounds must satisfy 0 < lower < upper, got [{lo}, {hi}]")
     if closed_loop is not None and closed_loop.scenario is not sc:
         raise DualArmError("closed_loop was built for another scenario")
-    return loop, float(lo), float(hi)
+    return str(loop), float(lo), float(hi)
 
 
-def _robust_planner(
-    sc: Scenario, kind: Kind, method: str, loop: str, plants: object
-) -> Callable[..., PlanResult]:
+def _robust_planner(sc: Scenario, kind: Kind, method: str, loop: str, plants: object) -> Planner:
     """The kind's robust planner, after checking that a robust plan can be made: the closed
     loop, not the exact method, training plants as a PlantSet, an [uncertainty] section."""
-    if method == "exact" or loop != "closed":
+    if method == Method.EXACT or loop != Loop.CLOSED:
         raise DualArmError(
             "robust planning runs the closed loop on sampled plants: the exact method and the "
             "open loop use the controller's model only; use --method bisect or ga"

@@ -10,7 +10,6 @@ the learned margins and the final time stretch). The JSON of cubic/quintic is un
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -231,17 +230,3 @@ def verified_result(
         details=dict(details or {}),
         closed_loop=closed_loop,
     )
-
-
-def check_options(
-    options: Mapping[str, Any] | None, allowed: tuple[str, ...], kind: str
-) -> dict[str, Any]:
-    """A kind's planner options as a dict; DualArmError naming any key it does not know."""
-    opts = dict(options or {})
-    unknown = sorted(set(opts) - set(allowed))
-    if unknown:
-        raise DualArmError(
-            f"unknown option(s) {', '.join(unknown)} for the {kind} kind "
-            f"(it takes: {', '.join(allowed) or 'none'})"
-        )
-    return opts

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.result import PlanResult, check_options
+from dualarm.plan.kinds.options import NoOptions, kind_options
+from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet
 from dualarm.plan.robust.scenario_approach import RobustProblem, Solve, bisection_solve, robust_plan
 from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
@@ -63,7 +64,7 @@ def plan_polynomial(
     ------
     InfeasibleError : no duration in the bounds is feasible (exit code 1 on the CLI)
     """
-    check_options(options, (), trajectory)
+    kind_options(NoOptions, options, trajectory)
     if plants is not None:
         raise DualArmError(
             f"the {trajectory} kind plans on the scenario's own plant: several plants are "
@@ -117,7 +118,7 @@ def plan_polynomial_robust(
     and validated (``PlanResult.robust``). Arguments checked by
     :func:`dualarm.plan.optimize.optimize` (closed loop, ga or bisect, [uncertainty] present).
     """
-    check_options(options, (), trajectory)
+    kind_options(NoOptions, options, trajectory)
     problem = DurationProblem(sc, trajectory, loop, closed_loop=closed_loop)
     warnings = tuple(check_bounds(problem, *bounds, method))
     t_start = time.perf_counter()

@@ -18,10 +18,14 @@ duration T for cubic/quintic; for topp, spline and free the optimised (closed-lo
 reference stretched in time to T (exact for a piecewise polynomial: the spline's time law
 s(t/T) keeps its optimised control points), so ``simulate -t topp -T T`` first plans.
 
-Every planner returns a :class:`~dualarm.plan.result.PlanResult` and takes
-``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants)``;
-``plants`` (closed loops of plant variants sharing the controller's model) is accepted by the
-closed-loop-verified kinds topp, spline and free.
+Every planner is a :class:`~dualarm.plan.kinds.planner.Planner`: it returns a
+:class:`~dualarm.plan.result.PlanResult` and takes exactly
+``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants, options)``
+(a misspelt keyword is a TypeError); ``plants`` (closed loops of plant variants sharing the
+controller's model) is used by the closed-loop-verified kinds topp, spline and free, and
+``options`` is the kind's options dataclass as a mapping (:mod:`dualarm.plan.kinds.options`).
+The names of kinds, methods and loops are the string enums of :mod:`dualarm.names`;
+the registry's keys, and what it hands out, are their plain text.
 
 A kind with a ``robust`` planner (same arguments, ``plants`` a
 :class:`~dualarm.plan.robust.plants.PlantSet` of training plants or None) answers
@@ -37,20 +41,31 @@ from 3 shaping plants (each costs a rollout per CMA-ES candidate).
 from __future__ import annotations
 
 import importlib.util
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
 from dualarm.errors import DualArmError
+from dualarm.names import KindName, Loop, Method
 from dualarm.plan.kinds.cubic_quintic import plan_polynomial, plan_polynomial_robust
 from dualarm.plan.kinds.free.free_kind import plan_free
+from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.robust_kinds import plan_robust_verified
 from dualarm.plan.kinds.spline import plan_spline
 from dualarm.plan.kinds.topp.topp_kind import plan_topp
-from dualarm.plan.result import PlanResult
 
-Planner = Callable[..., PlanResult]
+__all__ = [
+    "KINDS",
+    "METHOD_LABELS",
+    "Kind",
+    "KindName",
+    "Loop",
+    "Method",
+    "Planner",
+    "available_kinds",
+    "get_kind",
+    "kind_names",
+]
 
 
 @dataclass(frozen=True)
@@ -61,11 +76,11 @@ class Kind:
     ``robust``, the robust planner (None: the kind has none), and
     ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
 
-    name: str
-    methods: tuple[str, ...]
+    name: KindName
+    methods: tuple[Method, ...]
     summary: str
     planner: Planner
-    loops: tuple[str, ...] = ("closed",)
+    loops: tuple[Loop, ...] = (Loop.CLOSED,)
     requires: str | None = None
     seeded: bool = False
     polynomial: bool = False
@@ -75,7 +90,7 @@ class Kind:
 
     @property
     def default_method(self) -> str:
-        return self.methods[0]
+        return str(self.methods[0])
 
     @property
     def available(self) -> bool:
@@ -84,7 +99,7 @@ class Kind:
 
     def check_method(self, method: str | None) -> str:
         """``method`` (None: the default) when this kind has it; DualArmError naming both."""
-        m = self.default_method if method is None else method
+        m = self.default_method if method is None else str(method)
         if m not in self.methods:
             raise DualArmError(
                 f"method {m!r} is not one of the {self.name} kind's methods "
@@ -112,35 +127,38 @@ class Kind:
 
 _POLY = plan_polynomial
 _POLY_ROBUST = plan_polynomial_robust
+_POLY_METHODS = (Method.GA, Method.BISECT, Method.EXACT)
+_BOTH_LOOPS = (Loop.CLOSED, Loop.OPEN)
 _TOPP_ROBUST = (("intervals", 320), ("grid", 2001))
 _SPLINE_ROBUST = (("shaping", 3),)
-KINDS: dict[str, Kind] = {
-    "cubic": Kind(
-        "cubic", ("ga", "bisect", "exact"), "the paper's cubic (eq. 14-15)", _POLY,
-        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
+_KINDS = (
+    Kind(
+        KindName.CUBIC, _POLY_METHODS, "the paper's cubic (eq. 14-15)", _POLY,
+        loops=_BOTH_LOOPS, seeded=True, polynomial=True, robust=_POLY_ROBUST,
     ),
-    "quintic": Kind(
-        "quintic", ("ga", "bisect", "exact"), "the paper's quintic (eq. 16-17)", _POLY,
-        loops=("closed", "open"), seeded=True, polynomial=True, robust=_POLY_ROBUST,
+    Kind(
+        KindName.QUINTIC, _POLY_METHODS, "the paper's quintic (eq. 16-17)", _POLY,
+        loops=_BOTH_LOOPS, seeded=True, polynomial=True, robust=_POLY_ROBUST,
     ),
-    "topp": Kind(
-        "topp", ("lp",), "time-optimal along the straight path, smoothed, margins learned "
-        "from the closed loop", plan_topp,
+    Kind(
+        KindName.TOPP, (Method.LP,), "time-optimal along the straight path, smoothed, margins "
+        "learned from the closed loop", plan_topp,
         robust=partial(plan_robust_verified, planner=plan_topp, robust_options=_TOPP_ROBUST),
         robust_options=_TOPP_ROBUST,
     ),
-    "spline": Kind(
-        "spline", ("cmaes",), "B-spline time law along the straight path, CMA-ES on the "
-        "closed loop", plan_spline, seeded=True,
+    Kind(
+        KindName.SPLINE, (Method.CMAES,), "B-spline time law along the straight path, CMA-ES on "
+        "the closed loop", plan_spline, seeded=True,
         robust=partial(plan_robust_verified, planner=plan_spline, robust_options=_SPLINE_ROBUST),
         robust_options=_SPLINE_ROBUST,
     ),
-    "free": Kind(
-        "free", ("ocp",), "free path: minimum-time optimal control, made executable on the "
-        "closed loop", plan_free, requires="dualarm.plan.kinds.free.ocp",
+    Kind(
+        KindName.FREE, (Method.OCP,), "free path: minimum-time optimal control, made executable "
+        "on the closed loop", plan_free, requires="dualarm.plan.kinds.free.ocp",
         label="free-path planner",
     ),
-}  # fmt: skip
+)  # fmt: skip
+KINDS: dict[str, Kind] = {str(k.name): k for k in _KINDS}
 """Every trajectory kind, by name."""
 
 

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.plan.robust.failures import diagnose
@@ -70,7 +71,7 @@ def plan_robust_verified(
     loop: str,
     seed: int,
     *,
-    planner: Callable[..., PlanResult],
+    planner: Planner,
     robust_options: tuple[tuple[str, Any], ...] = (),
     bounds: tuple[float, float],
     tol: float = 1e-6,
@@ -93,14 +94,29 @@ def plan_robust_verified(
     count, pool_size = _robust_options(opts, kind, len(plants) if plants else spec.samples)
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
-    common = dict(bounds=bounds, tol=tol, callback=callback, closed_loop=cl, options=opts)
-    nominal = planner(sc, kind, method, loop, seed, **common)
+
+    def plan_on(on: list[ClosedLoop] | None) -> PlanResult:
+        return planner(
+            sc,
+            kind,
+            method,
+            loop,
+            seed,
+            bounds=bounds,
+            tol=tol,
+            callback=callback,
+            closed_loop=cl,
+            plants=on,
+            options=opts,
+        )
+
+    nominal = plan_on(None)
     pool = PlantSet(sc, pool_size, stream=SHAPING)
     screen = pool.evaluate([nominal.reference])
     chosen = hardest_plants(screen.worst[0], min(count, len(pool)))
     loops = [cl, *(pool.closed_loops[i] for i in chosen)]
     try:
-        shaped = planner(sc, kind, method, loop, seed, **common, plants=loops)
+        shaped = plan_on(loops)
     except InfeasibleError as exc:
         raise _shape_failure(
             sc, kind, nominal, cl, chosen, len(pool), bounds, plants, exc

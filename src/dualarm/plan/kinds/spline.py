@@ -32,10 +32,11 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.options import kind_options
 from dualarm.plan.kinds.verify import Tightened, as_closed_loops, check_within_bounds, tighten
 from dualarm.plan.path.path_checks import is_rest_to_rest
 from dualarm.plan.path.toppra_bound import TimeOptimalBound, bound_on_loop
-from dualarm.plan.result import PlanResult, check_options, verified_result
+from dualarm.plan.result import PlanResult, verified_result
 from dualarm.plan.search.ga import GenerationStats
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
@@ -57,6 +58,16 @@ PENALTY = 10.0
 T_RANGE = (0.9, 3.0)
 """The searched durations, as multiples of the toppra bound."""
 LADDER = (1.0, 1.02, 1.05, 1.1, 1.15, 1.2, 1.3, 1.5, 1.75, 2.0, 2.5, 3.0)
+
+
+@dataclass(frozen=True)
+class SplineOptions:
+    """The ``spline`` kind's options (:func:`spline_plan`): free ``control_points`` of the time
+    law, the CMA-ES ``budget`` (candidates) and ``popsize`` (None: cma's default)."""
+
+    control_points: int = CONTROL_POINTS
+    budget: int = BUDGET
+    popsize: int | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,19 +267,26 @@ def plan_spline(
     seed: int,
     *,
     bounds: tuple[float, float],
+    tol: float = 1e-6,
     callback: Callable[[GenerationStats], None] | None = None,
     closed_loop: ClosedLoop | None = None,
     plants: Sequence[ClosedLoop] | None = None,
     options: Mapping[str, Any] | None = None,
-    **_: Any,
 ) -> PlanResult:
-    """The registry's planner of the ``spline`` kind; ``options``: control_points, budget,
-    popsize (:func:`spline_plan`)."""
-    opts = check_options(options, ("control_points", "budget", "popsize"), kind)
+    """The registry's planner of the ``spline`` kind (``tol`` unused: its final stretch is the
+    closed-loop bisection to 1e-5 relative); ``options``: :class:`SplineOptions` (:func:`spline_plan`)."""
+    o = kind_options(SplineOptions, options, kind)
     t0 = time.perf_counter()
     loops = plants if plants is not None else (closed_loop or ClosedLoop(scenario))
     plan = spline_plan(
-        scenario, closed_loops=loops, seed=seed, bounds=bounds, callback=callback, **opts
+        scenario,
+        closed_loops=loops,
+        control_points=o.control_points,
+        budget=o.budget,
+        seed=seed,
+        bounds=bounds,
+        popsize=o.popsize,
+        callback=callback,
     )
     t = plan.tightened
     check_within_bounds("spline", t.evaluation.duration, bounds)

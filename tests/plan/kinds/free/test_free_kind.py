@@ -54,7 +54,7 @@ def stand_in(monkeypatch):
 def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     sc = load_scenario("realistic")
     loop = ClosedLoop(sc)
-    res = optimize(sc, "free", closed_loop=loop, options={"nodes": 7})
+    res = optimize(sc, "free", closed_loop=loop, options={"check_points": 7})
     assert res.method == "ocp" and res.feasible and res.to_dict()["coefficients"] is None
     d = res.details
     # the OCP's own optimum: its plan at the nominal limits (not a bound: the OCP is
@@ -63,7 +63,7 @@ def test_free_plugs_into_the_closed_loop_machinery(stand_in):
     assert d["free_path_bound"] == d["free_path_ocp_optimum"]
     assert list(stand_in[0][0]) == [30.0] * 6
     assert d["ocp"] == {"duration": d["plans"][-1]["duration"], "nodes": 7}
-    assert len(stand_in) == len(d["plans"]) >= 2 and stand_in[0][1] == {"nodes": 7}
+    assert len(stand_in) == len(d["plans"]) >= 2 and stand_in[0][1] == {"check_points": 7}
     assert (stand_in[1][0] < stand_in[0][0]).any()  # the limits were shrunk by the feedback
     assert rollout_margins(simulate(sc, res.reference, closed_loop=loop)).feasible
     faster = time_scaled(res.reference, 0.99 * res.duration)

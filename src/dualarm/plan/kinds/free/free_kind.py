@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import importlib
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError
+from dualarm.plan.kinds.options import kind_options
 from dualarm.plan.kinds.verify import check_within_bounds, make_executable
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.scenario import Scenario
@@ -32,6 +34,27 @@ from dualarm.trajectory.polynomial import Trajectory
 FREE_PATH_MODULE = "dualarm.plan.kinds.free.ocp"
 PROBLEM_OPTIONS = ("intervals", "subpoints", "sin_margin")
 """Options that shape the OCP itself (:class:`~dualarm.plan.kinds.free.ocp.FreePathProblem`)."""
+
+
+@dataclass(frozen=True)
+class FreeOptions:
+    """The ``free`` kind's options, each None for the OCP's own default: ``intervals``,
+    ``subpoints``, ``sin_margin`` build its problem (:data:`PROBLEM_OPTIONS`), ``smooth``,
+    ``check_points``, ``backoffs`` go to every solve
+    (:func:`~dualarm.plan.kinds.free.ocp.free_path_trajectory`)."""
+
+    intervals: int | None = None
+    subpoints: int | None = None
+    sin_margin: float | None = None
+    smooth: bool | None = None
+    check_points: int | None = None
+    backoffs: int | None = None
+
+    def given(self) -> dict[str, Any]:
+        """The options set (not None), by name."""
+        return {k: v for k, v in vars(self).items() if v is not None}
+
+
 SETTLE = 2e-4
 """The margin learning's re-plans stop once a plan's duration is within this (relative) of the
 previous plan's (:func:`~dualarm.plan.kinds.verify.make_executable`): on ``paper`` plans 3-5
@@ -66,20 +89,22 @@ def plan_free(
     seed: int,
     *,
     bounds: tuple[float, float],
+    tol: float = 1e-6,
+    callback: Callable[[Any], None] | None = None,
     closed_loop: ClosedLoop | None = None,
     plants: Sequence[ClosedLoop] | None = None,
     options: Mapping[str, Any] | None = None,
-    **_: Any,
 ) -> PlanResult:
-    """The registry's planner of the ``free`` kind; ``options`` go to the OCP: ``intervals``,
-    ``subpoints``, ``sin_margin`` build its problem (once), the others (``smooth``,
-    ``check_points``, ``backoffs``) each solve. Every re-plan at reduced limits starts IPOPT
+    """The registry's planner of the ``free`` kind (no seed, ``tol`` or progress ``callback``
+    to use); ``options`` (:class:`FreeOptions`) go to the OCP: ``intervals``, ``subpoints``,
+    ``sin_margin`` build its problem (once), the others (``smooth``, ``check_points``,
+    ``backoffs``) each solve. Every re-plan at reduced limits starts IPOPT
     from the previous solution, and at its factor on the limits (the fine re-check's back-off:
     the overshoot between constraint points hardly changes with the limits)."""
+    opts = kind_options(FreeOptions, options, kind).given()
     free_path = _free_path_module()
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(scenario)
-    opts = dict(options or {})
     built = {k: opts.pop(k) for k in PROBLEM_OPTIONS if k in opts}
     problem = free_path.FreePathProblem(cl, **built)
     infos: list[Any] = []

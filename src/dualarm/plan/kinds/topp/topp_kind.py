@@ -29,13 +29,14 @@ margins come from the worst of them, feasibility means all. Units: s, N m.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.options import kind_options
 from dualarm.plan.kinds.topp.phase_lp import GRID, INTERVALS, PathLP, PhaseProfile
 from dualarm.plan.kinds.verify import (
     FeedbackRun,
@@ -49,7 +50,7 @@ from dualarm.plan.kinds.verify import (
 from dualarm.plan.path.path_checks import is_rest_to_rest
 from dualarm.plan.path.path_rows import grasp_limits_of
 from dualarm.plan.path.toppra_bound import bound_on_loop
-from dualarm.plan.result import PlanResult, check_options, verified_result
+from dualarm.plan.result import PlanResult, verified_result
 from dualarm.progress import tell
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
@@ -61,6 +62,20 @@ ITERATIONS = 4
 """Re-plans with learned margins after the first (nominal) plan."""
 SAFETY = 0.002
 """Extra margin on every torque bound, as a fraction of τmax."""
+
+
+@dataclass(frozen=True)
+class ToppOptions:
+    """The ``topp`` kind's options (:func:`topp_plan`): the LP's ``grid`` points and
+    ``intervals`` of its ṡ² spline, the re-plans with learned margins (``iterations``), the
+    extra ``safety`` margin (a fraction of τmax) and the running max/min ``window`` (grid
+    points)."""
+
+    grid: int = GRID
+    intervals: int = INTERVALS
+    iterations: int = ITERATIONS
+    safety: float = SAFETY
+    window: int = WINDOW
 
 
 @dataclass(frozen=True, eq=False)
@@ -238,18 +253,27 @@ def plan_topp(
     seed: int,
     *,
     bounds: tuple[float, float],
+    tol: float = 1e-6,
+    callback: Callable[[Any], None] | None = None,
     closed_loop: ClosedLoop | None = None,
     plants: Sequence[ClosedLoop] | None = None,
     options: Mapping[str, Any] | None = None,
-    **_: Any,
 ) -> PlanResult:
-    """The registry's planner of the ``topp`` kind (deterministic: no seed); ``options``:
-    grid, intervals, iterations, safety, window (:func:`topp_plan`)."""
-    keys = ("grid", "intervals", "iterations", "safety", "window")
-    opts = check_options(options, keys, kind)
+    """The registry's planner of the ``topp`` kind (deterministic: no seed; no search to
+    report on or bisect to ``tol``: its final stretch is the closed-loop bisection to 1e-5
+    relative); ``options``: :class:`ToppOptions` (:func:`topp_plan`)."""
+    o = kind_options(ToppOptions, options, kind)
     t0 = time.perf_counter()
     loops = plants if plants is not None else (closed_loop or ClosedLoop(scenario))
-    plan = topp_plan(scenario, closed_loops=loops, **opts)
+    plan = topp_plan(
+        scenario,
+        closed_loops=loops,
+        grid=o.grid,
+        intervals=o.intervals,
+        iterations=o.iterations,
+        safety=o.safety,
+        window=o.window,
+    )
     t = plan.tightened
     check_within_bounds("topp", t.evaluation.duration, bounds)
     return verified_result(
