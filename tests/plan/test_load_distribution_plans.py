@@ -116,7 +116,7 @@ def test_phase_lp_keeps_the_grasp_rows_at_every_grid_point():
     sc = _optimal(load_scenario("paper"), GRASP)
     loop = dualarm.sim.ClosedLoop(sc)
     lp = PathLP(loop, grid=201, intervals=20, distribution="optimal", grasp=GRASP_LIMITS)
-    tmax = loop.model.limits[3]
+    tmax = loop.model.limits.tau_max
     prof = lp.solve(tmax, -tmax)
     p = sample_path(loop.model, prof.s)
     w = (

@@ -59,7 +59,7 @@ def test_minimax_equals_the_lp_optimum(robot):
     q = m.joint_angles(z)
     tau0 = m.inverse_dynamics(z, zd, zdd, q)
     M = internal_torque_map(m, q, z[:, 2])
-    w = m.limits[3]
+    w = m.limits.tau_max
     lam, rho = minimax_internal(tau0, M, w)
     for k in range(len(t)):
         b, A = tau0[k] / w, M[k] / w[:, None]

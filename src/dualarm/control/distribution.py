@@ -273,7 +273,7 @@ def plan_internal_wrench(
     (z, ż, z̈) (N, 3) with their joint angles q (N, 6) and minimum-norm torques τ0 (N, 6): the
     optimal distribution of this module's docstring, with the grasp limits when given, kept
     ``backoff`` inside them (the controller's GRASP_BACKOFF; 0 for the ideal distribution)."""
-    tau_max = system.limits[3]
+    tau_max = system.limits.tau_max
     M = internal_torque_map(system, q, z[:, 2])
     if grasp is None:
         lam, _ = minimax_internal(tau0, M, tau_max)

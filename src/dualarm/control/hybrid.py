@@ -88,7 +88,7 @@ class HybridController:
         if self.redistribute:  # the whole command over the internal wrench (DESIGN §13)
             N = to_base_frame(internal_basis(sysm.grasp.points).T, float(z[2])).T  # (6, 3)
             M = d["J_B"].T @ N
-            lam, _ = minimax_internal(tau[None], M[None], sysm.limits[3])
+            lam, _ = minimax_internal(tau[None], M[None], sysm.limits.tau_max)
             tau = tau + M @ lam[0]
             F_d = F_d + N @ lam[0]
         V = 0.5 * s @ H @ s + 0.5 * s0 @ Hz @ s0  # eq. 13

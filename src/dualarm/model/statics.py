@@ -74,7 +74,7 @@ def static_overload(
     ``straight_path`` also PATH_SAMPLES poses of the straight path between them (a pose the
     arms cannot reach there is left to the reachability check).
     """
-    tmax = np.asarray(system.limits[3], dtype=float)
+    tmax = np.asarray(system.limits.tau_max, dtype=float)
     ends = np.stack([np.asarray(start, dtype=float), np.asarray(goal, dtype=float)])
     names = ["task.start", "task.goal"]
     taus = static_torque(system, ends)

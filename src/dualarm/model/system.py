@@ -24,6 +24,7 @@ from dualarm.errors import UnreachableError, distinct
 from dualarm.model.arm import SINGULAR_TOL, ArmModel
 from dualarm.model.body import ObjectModel
 from dualarm.model.grasp import Grasp, pseudo_inverse
+from dualarm.model.limits import Limits
 from dualarm.model.shapes import batch, vec
 from dualarm.scenario import Scenario, as_array, as_scenario
 
@@ -69,9 +70,9 @@ class DualArmSystem:
         self.joint_max = np.concatenate([as_array(a.joint_max) for a in scenario.arms])
         self.velocity_max = np.concatenate([as_array(a.velocity_max) for a in scenario.arms])
         self.torque_max = np.concatenate([as_array(a.torque_max) for a in scenario.arms])
-        self.limits = np.stack([self.joint_min, self.joint_max, self.velocity_max, self.torque_max])
-        """(4, 6) the limits of eq. 19 in one array: joint min, joint max [rad], velocity max
-        [rad/s], torque max [N m]."""
+        self.limits = Limits(self.joint_min, self.joint_max, self.velocity_max, self.torque_max)
+        """The limits of eq. 19 by name: q_min, q_max [rad], qd_max [rad/s], tau_max [N m]
+        (``limits.packed()``: the (4, 6) array the kernels read)."""
         self._start_q: np.ndarray | None = None
 
     @classmethod

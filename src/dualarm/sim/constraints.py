@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dualarm.errors import distinct
+from dualarm.model.limits import Limits, as_limits
 
 CONSTRAINTS = ("joint_angle", "joint_velocity", "torque", "grasp")
 """The constraint kinds of eq. 19, in the order of the rows of :class:`Margins` (the grasp row
@@ -98,11 +99,14 @@ class Margins:
     margin: np.ndarray
     time: np.ndarray
     value: np.ndarray
-    limits: np.ndarray
+    limits: Limits
     status: int = 0
     reason: str = ""
     grasp: tuple[float, ...] | None = None
     """(f_min, f_max, μ, m_max, force scale) of the grasp row, when there is one."""
+
+    def __post_init__(self) -> None:  # a packed (4, 6) array is taken too
+        object.__setattr__(self, "limits", as_limits(self.limits))
 
     @property
     def by_kind(self) -> dict[str, float]:
@@ -133,10 +137,10 @@ class Margins:
         if i == 3:
             return self._grasp_binding(int(j), value)
         if i == 0:  # the nearer bound
-            lo, hi = self.limits[0, j], self.limits[1, j]
+            lo, hi = self.limits.q_min[j], self.limits.q_max[j]
             limit = float(lo if value - lo < hi - value else hi)
         else:  # symmetric limits: the magnitude, as in the optimize JSON
-            limit = float(self.limits[i + 1, j])
+            limit = float((self.limits.qd_max if i == 1 else self.limits.tau_max)[j])
         return Binding(
             CONSTRAINTS[i],
             int(j // 3 + 1),
@@ -182,7 +186,7 @@ def margins_of(
     q: np.ndarray,
     qd: np.ndarray,
     tau: np.ndarray,
-    limits: np.ndarray,
+    limits: Limits | np.ndarray,
     status: int = 0,
     reason: str = "",
     contact: np.ndarray | None = None,
@@ -190,10 +194,11 @@ def margins_of(
 ) -> Margins:
     """Margins of sampled joint angles, velocities and torques (N, 6) at times t (N,); with
     ``grasp`` limits also of the contact-frame wrenches ``contact`` (N, 2, 3)."""
+    lim = as_limits(limits)
     rows = [
-        np.minimum(q - limits[0], limits[1] - q),
-        1.0 - np.abs(qd) / limits[2],
-        1.0 - np.abs(tau) / limits[3],
+        np.minimum(q - lim.q_min, lim.q_max - q),
+        1.0 - np.abs(qd) / lim.qd_max,
+        1.0 - np.abs(tau) / lim.tau_max,
     ]
     vals_l = [q, qd, tau]
     if grasp is not None:

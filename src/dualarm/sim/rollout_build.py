@@ -60,7 +60,8 @@ def build_rollouts(
         *run.refs, run.t0, run.ends, loop.dt, grid, bm.samples.astype(np.int64), angles,
         rec["z"], rec["wrench"], t, zr, zrd, zrdd, contact,
     )  # fmt: skip
-    limits = dict(zip(LIMIT_KEYS, loop.model.limits, strict=True))
+    lim = loop.model.limits
+    limits = dict(zip(LIMIT_KEYS, (lim.q_min, lim.q_max, lim.qd_max, lim.tau_max), strict=True))
     fint = rec.get("internal_wrench")
     name = loop.scenario.name
     out = []

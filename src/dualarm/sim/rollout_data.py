@@ -10,6 +10,7 @@ from functools import cached_property
 
 import numpy as np
 
+from dualarm.model.limits import Limits
 from dualarm.sim.constraints import Margins, margins_of
 from dualarm.sim.kernels import OK, STATUS_TEXT
 from dualarm.sim.measures import Measures, measures_from_arrays
@@ -124,7 +125,7 @@ class BatchMargins:
 
 def rollout_margins(rollout: Rollout) -> Margins:
     """Margins of a recorded :class:`Rollout` (the controller's torque)."""
-    limits = np.stack([rollout.limits[k] for k in LIMIT_KEYS])  # rows of DualArmSystem.limits
+    limits = Limits(*(rollout.limits[k] for k in LIMIT_KEYS))  # DualArmSystem.limits, in order
     reason = "" if rollout.status_code == 0 else rollout.status
     return margins_of(
         rollout.t, rollout.q, rollout.qd, rollout.tau, limits, rollout.status_code, reason,

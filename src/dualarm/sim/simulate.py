@@ -86,7 +86,7 @@ class ClosedLoop:
             None if scenario.grasp is None else (*scenario.grasp.bounds(), max(weight, 1.0))
         )
         m = self.model
-        self.lim = m.limits
+        self.lim = m.limits.packed()  # the kernels read the packed (4, 6) array
         self.dt = scenario.simulation.dt
         self.every = control_steps(p, self.dt)
         self.q_ref = m.start_configuration

@@ -109,7 +109,7 @@ def test_min_norm_reproduces_toppra(paper, min_norm):
     s = min_norm.s
     a, b, c, V = path_coefficients(loop, s)
     F = np.vstack([np.eye(6), -np.eye(6)])
-    g = np.concatenate([lim[3], lim[3]])
+    g = np.concatenate([lim.tau_max, lim.tau_max])
 
     class Torque(LinearConstraint):
         def __init__(self):
@@ -127,7 +127,7 @@ def test_min_norm_reproduces_toppra(paper, min_norm):
             self.dof = 3
 
         def compute_constraint_params(self, path, gridpoints):
-            xm = np.minimum(np.min(lim[2] / np.abs(V), axis=1), 1e8) ** 2
+            xm = np.minimum(np.min(lim.qd_max / np.abs(V), axis=1), 1e8) ** 2
             return None, None, None, None, None, None, np.stack([np.zeros(len(s)), xm], 1)
 
     z0 = as_array(paper.task.start)
@@ -160,7 +160,7 @@ def test_returned_distribution_meets_the_limits(request, paper, system, which):
     1e-9 N (N m); the contact wrenches within the grasp limits to 1e-7 N."""
     prof = request.getfixturevalue(which)
     z, tau, F, fint = _independent(system, paper, prof)
-    tmax = system.limits[3]
+    tmax = system.limits.tau_max
     assert np.all(np.abs(tau) <= tmax * (1 + 1e-9))
     np.testing.assert_allclose(tau, prof.tau, rtol=0, atol=1e-8)
     E = system.grasp_matrix(z)
@@ -169,7 +169,7 @@ def test_returned_distribution_meets_the_limits(request, paper, system, which):
     # the internal wrench turns with the object; moments stay
     np.testing.assert_allclose(prof.internal_object[..., 2], prof.internal_base[..., 2], atol=0)
     qd = system.velocity_maps(z, _states(paper, prof.s, prof.x, prof.u)[1])[0]
-    assert np.all(np.abs(prof.qd) <= system.limits[2])
+    assert np.all(np.abs(prof.qd) <= system.limits.qd_max)
     assert qd.shape == (len(prof.s), 6, 3)
     cf = system.contact_frame_wrenches(z, F)
     np.testing.assert_allclose(cf, prof.contact, rtol=0, atol=1e-8)
@@ -197,7 +197,7 @@ def _feasible(system, sc, s, x, u, free: bool) -> bool:
     N = null(E(z)) by SVD here (not the module's basis)."""
     z, zd, zdd = _states(sc, np.array([s]), np.array([x]), np.array([u]))
     tau0 = system.inverse_dynamics(z, zd, zdd)[0]
-    tmax = system.limits[3]
+    tmax = system.limits.tau_max
     if not free:
         return bool(np.all(np.abs(tau0) <= tmax * (1 + 1e-9)))
     N = null_space(system.grasp_matrix(z[0]))
@@ -250,7 +250,7 @@ def test_agrees_with_one_global_lp(paper, system):
     b = system.inverse_dynamics(z, dirn, zero) - c
     q = system.joint_angles(z)
     JB = system.jacobian_B(q)
-    tmax = system.limits[3]
+    tmax = system.limits.tau_max
     # variables: x_0..x_{n-1}, u_last, μ (3 per point)
     nv = n + 1 + 3 * n
     A, rhs = [], []
@@ -290,7 +290,7 @@ def test_second_robot_optimal_beats_min_norm(paper):
     op = distributed_time_optimal(sc, "optimal", intervals=100, system=system)
     assert op.duration < 0.5 * mn.duration
     _, tau, _, _ = _independent(system, sc, op)
-    assert np.all(np.abs(tau) <= system.limits[3] * (1 + 1e-9))
+    assert np.all(np.abs(tau) <= system.limits.tau_max * (1 + 1e-9))
 
 
 # --------------------------------------------------------------------------- other inputs
@@ -317,7 +317,7 @@ def test_bad_arguments_raise(paper, system):
         GraspLimits((0.0, 60.0), friction=-0.1)
     with pytest.raises(DualArmError, match="moment_max"):
         GraspLimits((0.0, 60.0), moment_max=-1.0)
-    tmax = system.limits[3]
+    tmax = system.limits.tau_max
     with pytest.raises(DualArmError, match="lower limit above"):
         distributed_time_optimal(paper, "optimal", intervals=10, upper=-tmax, lower=tmax)
     with pytest.raises(DualArmError, match="shape"):
@@ -332,7 +332,7 @@ def test_shrunk_limits_along_s_are_honoured(paper, system):
     """Limits (n, 6) varying along s, as the topp kind's learned margins: slower, and met
     (1e-9 relative)."""
     n = 101
-    tmax = system.limits[3]
+    tmax = system.limits.tau_max
     up = np.broadcast_to(tmax * np.linspace(1.0, 0.9, n)[:, None], (n, 6))
     prof = distributed_time_optimal(
         paper, "optimal", intervals=n - 1, upper=up, lower=-up, system=system
@@ -365,7 +365,7 @@ def test_polynomial_optimum(paper, system, kind):
         tau
         + (np.swapaxes(system.jacobian_B(system.joint_angles(z)), -1, -2) @ fint[..., None])[..., 0]
     )
-    assert np.all(np.abs(tau) <= system.limits[3] * (1 + 1e-9))
+    assert np.all(np.abs(tau) <= system.limits.tau_max * (1 + 1e-9))
     np.testing.assert_allclose(tau, op.tau, rtol=0, atol=1e-8)
     assert op.binding
     # grasp limits: min_norm has none, optimal does
@@ -383,7 +383,7 @@ def test_phase_lp_with_the_distribution_free(paper, optimal):
     (0.7151 vs 0.7157 s measured: its grid is finer), its λ meets the torque limits at every
     grid point (1e-9 relative), and min_norm returns no λ."""
     loop = ClosedLoop(paper)
-    tmax = loop.model.limits[3]
+    tmax = loop.model.limits.tau_max
     assert PathLP(loop).solve(tmax, -tmax).internal is None
     lp = PathLP(loop, distribution="optimal")
     prof = lp.solve(tmax, -tmax)

@@ -66,7 +66,7 @@ def as_closed_loops(closed_loops: ClosedLoop | Sequence[ClosedLoop]) -> list[Clo
         same_task = np.array_equal(as_array(cl.scenario.task.start), as_array(task.start)) and (
             np.array_equal(as_array(cl.scenario.task.goal), as_array(task.goal))
         )
-        if not same_task or not np.array_equal(cl.model.limits, ref.model.limits):
+        if not same_task or not cl.model.limits.equals(ref.model.limits):
             raise DualArmError(
                 f"plant {k} ({cl.scenario.name}) has another task or other limits than plant 1"
             )
@@ -273,7 +273,7 @@ def make_executable(
     last limits that planned.
     """
     loops = as_closed_loops(closed_loops)
-    tmax = loops[0].model.limits[3].copy()
+    tmax = loops[0].model.limits.tau_max.copy()
     limits = tmax.copy()
     history: list[dict[str, Any]] = []
     evaluations = 0

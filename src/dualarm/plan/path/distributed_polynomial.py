@@ -125,7 +125,7 @@ class _PolyData:
         if self.distribution == "optimal":
             tau_lin.append(M)
             con_lin.append(Klam)
-        up, lo = _limit_arrays(len(u), system.limits[3], self.upper, self.lower)
+        up, lo = _limit_arrays(len(u), system.limits.tau_max, self.upper, self.lower)
         rows = _build_rows(
             np.concatenate(tau_lin, axis=-1),
             G,
@@ -137,7 +137,7 @@ class _PolyData:
             self.weight,
         )
         with np.errstate(divide="ignore"):
-            wcap = np.minimum(np.min((system.limits[2] / np.abs(V)) ** 2, axis=1), X_CAP)
+            wcap = np.minimum(np.min((system.limits.qd_max / np.abs(V)) ** 2, axis=1), X_CAP)
         data = dict(z=z, G=G, D=D, M=M, R6=R6, F0=F0, F1=F1)
         return rows, wcap, data
 

@@ -245,7 +245,7 @@ def distributed_time_optimal(
     if np.array_equal(as_array(scenario.task.start), as_array(scenario.task.goal)):
         raise DualArmError("the task's goal equals its start: there is no motion to time")
     p = sample_path(system, s)
-    up, lo = _limit_arrays(n, system.limits[3], upper, lower)
+    up, lo = _limit_arrays(n, system.limits.tau_max, upper, lower)
     weight = system.body.mass * system.body.gravity
     rows = _path_rows(p, distribution, up, lo, grasp, max(weight, 1.0))
     ds = np.diff(s)

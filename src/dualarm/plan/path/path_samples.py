@@ -155,7 +155,7 @@ def sample_path(system: DualArmSystem, s: np.ndarray) -> PathSamples:
     R6, M, Klam = _internal_maps(system, z, q, basis)
     cf = system.contact_frame_wrenches
     with np.errstate(divide="ignore"):
-        xv = np.minimum(np.min((system.limits[2] / np.abs(V)) ** 2, axis=1), X_CAP)
+        xv = np.minimum(np.min((system.limits.qd_max / np.abs(V)) ** 2, axis=1), X_CAP)
     return PathSamples(
         s=s,
         z=z,

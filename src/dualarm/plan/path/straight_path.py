@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.model.limits import Limits
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
 
@@ -77,13 +78,13 @@ def path_coefficients(
 
 
 def toppra_constraints(
-    s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, V: np.ndarray, limits: np.ndarray
+    s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, V: np.ndarray, limits: Limits
 ) -> list[Any]:
     """toppra constraints with precomputed (vectorised) coefficients on the grid ``s``."""
     from toppra.constraint import DiscretizationType, LinearConstraint
     from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
-    tmax, vmax = limits[3], limits[2]
+    tmax, vmax = limits.tau_max, limits.qd_max
     F = np.vstack([np.eye(6), -np.eye(6)])
     g = np.concatenate([tmax, tmax])
 
@@ -124,7 +125,7 @@ def solve_parameterization(
     scenario: Scenario,
     s: np.ndarray,
     coeffs: tuple[np.ndarray, ...],
-    limits: np.ndarray,
+    limits: Limits,
 ) -> np.ndarray:
     """ṡ (N,) of the time-optimal rest-to-rest parameterization; InfeasibleError if none."""
     import toppra.algorithm as algo

@@ -204,7 +204,7 @@ def bound_on_loop(
     if loop.distribution != "min_norm" or scenario.grasp is not None:
         return _distributed_bound(scenario, loop, check_points, t_start)
     limits = loop.model.limits
-    tmax, vmax = limits[3], limits[2]
+    tmax, vmax = limits.tau_max, limits.qd_max
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
     s = np.linspace(0.0, 1.0, int(grid_points))
@@ -213,9 +213,7 @@ def bound_on_loop(
 
     scale = 1.0
     for attempt in range(RETRIES + 1):
-        lim = limits.copy()
-        lim[2:] *= scale
-        sd = solve_parameterization(scenario, s, coeffs, lim)
+        sd = solve_parameterization(scenario, s, coeffs, limits.rates_scaled(scale))
         bound = _recheck(loop, s, sd, z0, delta, tmax, vmax, int(check_points), scale)
         excess = max(bound.max_torque_ratio, bound.max_velocity_ratio) - 1.0
         if excess <= TORQUE_TOLERANCE or attempt == RETRIES:
@@ -240,7 +238,7 @@ def _distributed_bound(
     from dualarm.plan.path.distribution import distributed_time_optimal, grasp_limits_of
 
     limits = loop.model.limits
-    tmax, vmax = limits[3], limits[2]
+    tmax, vmax = limits.tau_max, limits.qd_max
     z0 = as_array(scenario.task.start)
     delta = as_array(scenario.task.goal) - z0
     n_check = int(check_points) if scenario.grasp is None else GRASP_CHECK_POINTS

@@ -22,6 +22,7 @@ from typing import Any, Literal
 import numpy as np
 
 from dualarm.errors import ScenarioError, SimulationError
+from dualarm.model.limits import Limits
 from dualarm.plan.robust.lazy_loops import LazyLoops
 from dualarm.progress import tell
 from dualarm.scenario import Scenario
@@ -78,7 +79,7 @@ class PlantMargins:
     """Margins of C candidate references on P plants (``plants``: their indices in the set).
 
     margin, value, times (C, P, R, 6) as :class:`~dualarm.sim.Margins` holds them
-    per rollout; status (C, P) the kernel's status codes; limits (4, 6) the controller's.
+    per rollout; status (C, P) the kernel's status codes; limits the controller's.
     With an envelope: tau_lo, tau_hi (C, S, 6) the smallest and largest controller torque [N m]
     over the plants at each of S samples (NaN past a candidate's end).
     """
@@ -88,7 +89,7 @@ class PlantMargins:
     value: np.ndarray
     times: np.ndarray
     status: np.ndarray
-    limits: np.ndarray
+    limits: Limits
     reasons: dict[int, str]
     tau_lo: np.ndarray | None = None
     tau_hi: np.ndarray | None = None

@@ -79,9 +79,9 @@ class PathProfile:
             return float(self.u[k])
         rows = slice(k - 1, k + 2)
         if kind == 1:
-            v = 1.0 - np.abs(self.V[rows, j] / T) / self.limits[2, j]
+            v = 1.0 - np.abs(self.V[rows, j] / T) / self.limits.qd_max[j]
         else:
-            v = 1.0 - np.abs(self.G[rows, j] + self.D[rows, j] / T**2) / self.limits[3, j]
+            v = 1.0 - np.abs(self.G[rows, j] + self.D[rows, j] / T**2) / self.limits.tau_max[j]
         den = v[0] - 2 * v[1] + v[2]
         if not den > 0:
             return float(self.u[k])
@@ -121,15 +121,15 @@ class PathProfile:
     def _polished_peaks(self) -> list[tuple[float, str, int, float]]:
         s = self.unit.evaluate(self.u)[0][:, :1]
         check_path_limits(self.closed_loop.model, self.z0 + self.delta * s, self.q)
-        req_tau = _required_torque_T(self.G, self.D, self.limits[3])
+        req_tau = _required_torque_T(self.G, self.D, self.limits.tau_max)
         if not np.all(np.isfinite(req_tau)):
             k, j = np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape)
             raise InfeasibleError(
                 f"no duration is feasible: the static torque of arm {j // 3 + 1} joint "
                 f"{j % 3 + 1} at u = {self.u[k]:.4f} is {self.G[k, j]:.4g} N m, beyond the "
-                f"limit {self.limits[3, j]:g} N m"
+                f"limit {self.limits.tau_max[j]:g} N m"
             )
-        req_vel = np.abs(self.V) / self.limits[2]
+        req_vel = np.abs(self.V) / self.limits.qd_max
         peaks = []
         for name, req in (("torque", req_tau), ("joint_velocity", req_vel)):
             for j in range(6):
@@ -148,8 +148,8 @@ class PathProfile:
         def required(u: float) -> float:
             _, G, D, V = self._at(np.array([u]))
             if name == "torque":
-                return float(_required_torque_T(G, D, self.limits[3])[0, j])
-            return float(abs(V[0, j]) / self.limits[2, j])
+                return float(_required_torque_T(G, D, self.limits.tau_max)[0, j])
+            return float(abs(V[0, j]) / self.limits.qd_max[j])
 
         grid_value = required(self.u[k])
         res = minimize_scalar(

@@ -95,7 +95,7 @@ class FixedDuration:
         bm, rec = self.loop.run(trs, record=True)
         assert rec is not None
         self.rollouts += len(trs)
-        tmax = self.loop.model.limits[3]
+        tmax = self.loop.model.limits.tau_max
         out = []
         for b, tr in enumerate(trs):
             t_all = self.loop.times(tr.t0, tr.breaks[-1])

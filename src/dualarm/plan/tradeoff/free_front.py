@@ -63,7 +63,7 @@ def _ocp_candidate(
     """The OCP's motion of duration T, re-solved under shrunk limits until the closed loop
     runs it within eq. 19: (its run, its decision vector), or (the last infeasible run, None)
     when none is feasible (or (None, None) when IPOPT found nothing)."""
-    tmax = fixed.loop.model.limits[3]
+    tmax = fixed.loop.model.limits.tau_max
     last: Scored | None = None
     for _ in range(REPLANS + 1):
         sol, _ = ocp.solve(T, limits, x0)

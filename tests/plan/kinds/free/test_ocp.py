@@ -65,13 +65,13 @@ def _numpy_check(sc, traj, points: int = CHECK) -> dict[str, np.ndarray]:
 def _assert_inside_limits(check: dict[str, np.ndarray], sin_margin: float, tmax=None) -> None:
     """Every limit of eq. 19 plus reach, to 1e-3 relative (the planner's re-check tolerance)."""
     lim = check["limits"]
-    tmax = lim[3] if tmax is None else tmax
+    tmax = lim.tau_max if tmax is None else tmax
     tol = TORQUE_TOLERANCE
     assert np.max(np.abs(check["tau"]) / tmax) <= 1.0 + tol
-    assert np.max(np.abs(check["qd"]) / lim[2]) <= 1.0 + tol
-    span = lim[1] - lim[0]
-    assert np.all(check["q"] >= lim[0] - tol * span)
-    assert np.all(check["q"] <= lim[1] + tol * span)
+    assert np.max(np.abs(check["qd"]) / lim.qd_max) <= 1.0 + tol
+    span = lim.q_max - lim.q_min
+    assert np.all(check["q"] >= lim.q_min - tol * span)
+    assert np.all(check["q"] <= lim.q_max + tol * span)
     assert np.min(np.abs(np.sin(check["q"][:, [1, 4]]))) >= sin_margin * (1.0 - tol)
 
 
@@ -115,7 +115,7 @@ def test_hand_chained_derivatives_match_casadi(problem):
     loop = problem.closed_loop
     for sigma in (0.0, 0.5, 0.3):
         wv = np.concatenate([[1.1], problem.z0, rng.normal(0, 1, 3), rng.normal(0, 3, 6)])
-        args = [wv, sigma, loop.q_ref, loop.model.limits[3]]
+        args = [wv, sigma, loop.q_ref, loop.model.limits.tau_max]
         lv = rng.normal(0, 1, 20)
         J, Ja = np.array(f_jac(*args)), np.array(jac_ad(*args))
         H, Ha = np.array(f_hess(*args, lv)), np.array(hess_ad(*args, lv))
@@ -204,7 +204,7 @@ def test_reduced_limits_warm_start(paper, loop, problem, planned):
     answer; the sizes taken from the problem) is slower, respects the reduced limits on the
     numpy re-check, and needs fewer IPOPT iterations than the cold solve."""
     _, info = planned
-    tmax = 0.95 * loop.model.limits[3]
+    tmax = 0.95 * loop.model.limits.tau_max
     traj2, info2 = free_path_trajectory(loop, tmax, problem=problem, warm_start=info)
     assert traj2.duration > info.duration
     np.testing.assert_array_equal(info2.torque_max, tmax)

@@ -27,7 +27,7 @@ N_TEST = 20
 def setup(paper):
     loop = ClosedLoop(paper)
     problem = FreePathProblem(loop, N_TEST, subpoints=2)
-    first = problem.solve(loop.model.limits[3])
+    first = problem.solve(loop.model.limits.tau_max)
     assert first.success
     return loop, problem, first.trajectory("free")
 
@@ -35,7 +35,7 @@ def setup(paper):
 @pytest.mark.parametrize("objective", ["energy", "losses", "jerk"])
 def test_cost_falls_below_the_stretched_motion_and_stays_feasible(setup, objective):
     loop, problem, fastest = setup
-    tmax = loop.model.limits[3]
+    tmax = loop.model.limits.tau_max
     ocp = FixedDurationOCP(problem, objective)
     T = 1.2 * fastest.duration
     x0 = ocp.initial_guess(fastest, T)
@@ -73,5 +73,5 @@ def test_losses_cost_is_the_measure_on_the_model(setup):
     tr = time_scaled(fastest, T)
     t = np.linspace(0.0, T, 20001)
     _, _, tau = loop.inverse_dynamics(*tr.evaluate(t))
-    ref = np.trapezoid(np.sum((tau / loop.model.limits[3]) ** 2, axis=1), t)
+    ref = np.trapezoid(np.sum((tau / loop.model.limits.tau_max) ** 2, axis=1), t)
     assert ocp.cost(x0) == pytest.approx(ref, rel=1e-3)

@@ -49,7 +49,7 @@ def optimal_loop(paper) -> ClosedLoop:
 @pytest.fixture(scope="module")
 def small(optimal_loop):
     prob = FreePathProblem(optimal_loop, N_SMALL)
-    return prob, prob.solve(optimal_loop.model.limits[3])
+    return prob, prob.solve(optimal_loop.model.limits.tau_max)
 
 
 def _numpy_internal_map(model: DualArmSystem, z: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -98,7 +98,7 @@ def test_hand_chained_derivatives_with_lambda(optimal_loop):
         wv = np.concatenate(
             [[0.8], z0, rng.normal(0, 1, 3), rng.normal(0, 3, 6), rng.normal(0, 20, 3)]
         )
-        args = [wv, sigma, optimal_loop.q_ref, model.limits[3]]
+        args = [wv, sigma, optimal_loop.q_ref, model.limits.tau_max]
         lv = rng.normal(0, 1, 20)
         J, Ja = np.array(f_jac(*args)), np.array(jac_ad(*args))
         H, Ha = np.array(f_hess(*args, lv)), np.array(hess_ad(*args, lv))
@@ -122,7 +122,7 @@ def test_small_ocp_lambda_keeps_torques_inside(small):
     tau_mn = model.inverse_dynamics(z, zd, zdd, q=q)
     M = _numpy_internal_map(model, z, q)
     tau = tau_mn + (M @ sol.internal[:, :, None])[:, :, 0]
-    tmax = model.limits[3]
+    tmax = model.limits.tau_max
     ratio = np.abs(tau) / tmax
     assert ratio.max() <= 1.0 + 1e-6
     assert ratio.max() >= 0.999
@@ -136,7 +136,7 @@ def test_min_norm_unchanged(paper):
     loop = ClosedLoop(paper)
     prob = FreePathProblem(loop, MIN_NORM_N)
     assert not prob.internal and prob.nx == layout.size(MIN_NORM_N)
-    sol = prob.solve(loop.model.limits[3])
+    sol = prob.solve(loop.model.limits.tau_max)
     assert sol.internal is None and sol.iterations == 24
     assert sol.duration == MIN_NORM_T
 

@@ -27,12 +27,12 @@ def _fine_check(loop, tr, n=20001):
     t = np.linspace(tr.t0, tr.breaks[-1], n)
     _, qd, tau = loop.inverse_dynamics(*tr.evaluate(t))
     lim = loop.model.limits
-    return float(np.max(np.abs(tau) / lim[3])), float(np.max(np.abs(qd) / lim[2]))
+    return float(np.max(np.abs(tau) / lim.tau_max)), float(np.max(np.abs(qd) / lim.qd_max))
 
 
 def test_lp_profile_is_near_time_optimal_and_within_limits(paper, lp):
     loop = ClosedLoop(paper)
-    tmax = loop.model.limits[3]
+    tmax = loop.model.limits.tau_max
     prof = lp.solve(tmax, -tmax)
     tr = prof.reference(as_array(paper.task.start), as_array(paper.task.goal))
     assert tr.duration == pytest.approx(prof.duration, rel=1e-12)
@@ -50,7 +50,7 @@ def test_lp_profile_is_near_time_optimal_and_within_limits(paper, lp):
 
 
 def test_tighter_limits_are_slower_and_infeasible_ones_raise(paper, lp):
-    tmax = ClosedLoop(paper).model.limits[3]
+    tmax = ClosedLoop(paper).model.limits.tau_max
     d = [lp.solve(f * tmax, -f * tmax).duration for f in (1.0, 0.95, 0.9)]
     assert d[0] < d[1] < d[2]
     with pytest.raises(InfeasibleError, match="smooth"):
@@ -61,7 +61,7 @@ def test_bounds_along_s_are_honoured(paper, lp):
     """A bound that varies along s (a dip of the upper limit of arm 2 joint 1 in the middle)
     holds at every grid point."""
     loop = ClosedLoop(paper)
-    tmax = loop.model.limits[3]
+    tmax = loop.model.limits.tau_max
     up = np.tile(tmax, (len(lp.s), 1))
     up[(lp.s > 0.4) & (lp.s < 0.6), 3] = 25.0
     prof = lp.solve(up, -np.tile(tmax, (len(lp.s), 1)))

@@ -201,7 +201,7 @@ def free_path_trajectory(
     ----------
     closed_loop : the scenario's :class:`~dualarm.sim.ClosedLoop` (its ``model``, the
         controller's model, gives the torque map and the limits)
-    torque_max : (6,) torque limits [N m] replacing ``model.limits[3]`` (a parameter of the
+    torque_max : (6,) torque limits [N m] replacing ``model.limits.tau_max`` (a parameter of the
         NLP: other limits need no rebuild)
     intervals, subpoints, sin_margin : see :class:`FreePathProblem` (None: those of
         ``problem``, else DEFAULT_INTERVALS, DEFAULT_SUBPOINTS, DEFAULT_SIN_MARGIN); when given

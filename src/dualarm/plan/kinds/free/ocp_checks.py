@@ -20,7 +20,7 @@ from dualarm.trajectory.polynomial import Trajectory
 def check_torque_max(closed_loop: ClosedLoop, torque_max: np.ndarray | None) -> np.ndarray:
     """(6,) torque limits [N m]: ``torque_max`` when given (validated), else the model's."""
     if torque_max is None:
-        return closed_loop.model.limits[3].copy()
+        return closed_loop.model.limits.tau_max.copy()
     try:
         tm = np.asarray(torque_max, dtype=float)
     except (TypeError, ValueError):
@@ -79,12 +79,12 @@ def fine_check(
     loop's load distribution, with the optimal one the best internal wrench against
     ``torque_max`` (default the model's limits) at each sample (:func:`distributed_torque`)."""
     lim = closed_loop.model.limits
-    tmax = lim[3] if torque_max is None else np.asarray(torque_max, float)
+    tmax = lim.tau_max if torque_max is None else np.asarray(torque_max, float)
     t = np.linspace(trajectory.t0, trajectory.breaks[-1], int(points))
     q, qd, tau = distributed_torque(closed_loop, *trajectory.evaluate(t), tmax)
     return {
         "torque": np.max(np.abs(tau), axis=0),
-        "velocity": float(np.max(np.abs(qd) / lim[2])),
-        "joint_margin": float(np.min(np.minimum(q - lim[0], lim[1] - q))),
+        "velocity": float(np.max(np.abs(qd) / lim.qd_max)),
+        "joint_margin": float(np.min(np.minimum(q - lim.q_min, lim.q_max - q))),
         "sin_elbow": float(np.min(np.abs(np.sin(q[:, [1, 4]])))),
     }

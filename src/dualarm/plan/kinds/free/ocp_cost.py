@@ -68,7 +68,7 @@ def integrand(system: DualArmSystem, objective: str, epsilon: float) -> ca.Funct
         power = tau * qd
         phi = ca.sum1(0.5 * (power + ca.sqrt(power * power + epsilon**2)))
     elif objective == "losses":
-        phi = ca.sum1((tau / ca.DM(system.limits[3])) ** 2)
+        phi = ca.sum1((tau / ca.DM(system.limits.tau_max)) ** 2)
     elif objective == "jerk":
         return ca.Function("phi", [z, zd, zdd, zddd], [ca.sumsqr(joint_jerk(qd, z, zd, zdd, zddd))])
     else:

@@ -271,10 +271,10 @@ class FreePathProblem:
         self.solver = ca.nlpsol("free_path", "ipopt", self.nlp, opts)
         warm = dict(opts, ipopt={**IPOPT_OPTIONS, **WARM_OPTIONS})
         self.solver_warm = ca.nlpsol("free_path_warm", "ipopt", self.nlp, warm)
-        vmax = model.limits[2]
+        vmax = model.limits.qd_max
         lo_c, hi_c = reach_bounds(model, self.sin_margin)
-        lo_pt = np.concatenate([-np.ones(6), -vmax, model.limits[0], lo_c])
-        hi_pt = np.concatenate([np.ones(6), vmax, model.limits[1], hi_c])
+        lo_pt = np.concatenate([-np.ones(6), -vmax, model.limits.q_min, lo_c])
+        hi_pt = np.concatenate([np.ones(6), vmax, model.limits.q_max, hi_c])
         self.lbg = np.concatenate([np.zeros(A_eq.shape[0]), np.tile(lo_pt, M)])
         self.ubg = np.concatenate([np.zeros(A_eq.shape[0]), np.tile(hi_pt, M)])
 

@@ -162,7 +162,7 @@ def _grasp_rows(
     system = closed_loop.model
     p = sample_path(system, s)
     weight = max(system.body.mass * system.body.gravity, 1.0)
-    tmax = np.broadcast_to(system.limits[3], (len(s), 6))
+    tmax = np.broadcast_to(system.limits.tau_max, (len(s), 6))
     rows = _path_rows(p, distribution, tmax, -tmax, grasp, weight)
     keep = [r for r, lab in enumerate(rows.labels) if lab[0] == "grasp"]
     m = len(s)
@@ -255,7 +255,7 @@ class PathLP:
         grid_of_row = np.arange(self._A.shape[0]) % len(self.s)
         self._active = np.flatnonzero(grid_of_row % SUBSAMPLE == 0)
         with np.errstate(divide="ignore"):
-            xv = np.min((self.limits[2] / np.abs(V)) ** 2, axis=1)
+            xv = np.min((self.limits.qd_max / np.abs(V)) ** 2, axis=1)
         self._xmax = np.minimum(xv, 1e8)
         w = np.ones(len(self.s)) if weights is None else np.asarray(weights, dtype=float)
         self._objective = -(B.T @ w)

@@ -180,7 +180,7 @@ def topp_plan(
     if loops[0].scenario.task != scenario.task:
         raise DualArmError("the closed loops were built for another task")
     start, goal = as_array(scenario.task.start), as_array(scenario.task.goal)
-    tmax = loops[0].model.limits[3]
+    tmax = loops[0].model.limits.tau_max
     lp_s = np.linspace(0.0, 1.0, int(grid))
     bound = bound_on_loop(scenario, loops[0])  # toppra, on the controller's model
     # the LP weights x_bound^(-3/2), x_bound capped below at 5 % of its peak (the gradient of
