@@ -25,6 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
+from dualarm.control.grasp_rows import GRASP_BACKOFF, grasp_rows
 from dualarm.errors import DualArmError
 from dualarm.model.grasp import internal_basis, pseudo_inverse, to_base_frame
 from dualarm.model.system import DualArmSystem
@@ -35,10 +36,6 @@ GRASP_SLACK_WEIGHT = 1e3
 grasp limits are kept wherever they can be; where they cannot, the violation is as small as
 possible and the closed loop reports it (binding ``grasp``)."""
 
-GRASP_BACKOFF = 0.02
-"""The plan keeps this far inside the grasp limits, as a fraction of the object's weight for the
-normal and friction limits and of moment_max for the moment, so that the closed loop's
-feedback does not push a contact that the plan holds on a limit over it."""
 
 _SUBSETS = tuple(combinations(range(6), 4))
 
@@ -155,26 +152,15 @@ HiGHS's time grows faster than linearly with their number)."""
 
 
 def _grasp_rows(grasp: GraspParams, d: float, backoff: float) -> list[tuple[np.ndarray, float]]:
-    """The grasp limits as rows (coefficients on the contact-frame wrench (6,), bound):
-    coef·w <= bound, tightened by ``d`` [N] (forces) and ``backoff`` x moment_max."""
-    fmin, fmax, mu, mmax = grasp.bounds()
-    fmin, fmax, mmax = fmin + d, fmax - d, mmax * (1.0 - backoff)
+    """The grasp limits (:func:`~dualarm.control.grasp_rows.grasp_rows`) as rows on the
+    contact-frame wrench w (6,) of both arms, (coefficients (6,), bound): coef·w <= bound,
+    tightened by ``d`` [N] (forces) and ``backoff`` x moment_max."""
     rows = []
-    for i in range(2):
-        f, t, m = 3 * i, 3 * i + 1, 3 * i + 2
-        for coef, lim, ok in (
-            ({f: -1.0}, -fmin, np.isfinite(fmin)),
-            ({f: 1.0}, fmax, np.isfinite(fmax)),
-            ({t: 1.0, f: -mu}, -d, np.isfinite(mu)),
-            ({t: -1.0, f: -mu}, -d, np.isfinite(mu)),
-            ({m: 1.0}, mmax, np.isfinite(mmax)),
-            ({m: -1.0}, mmax, np.isfinite(mmax)),
-        ):
-            if ok:
-                vec = np.zeros(6)
-                for k, v in coef.items():
-                    vec[k] = v
-                rows.append((vec, float(lim)))
+    for row in grasp_rows(*grasp.bounds()):
+        vec = np.zeros(6)
+        for k, c in row.coef:
+            vec[3 * row.arm + k] = c
+        rows.append((vec, float(row.tightened(d, backoff))))
     return rows
 
 

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from dualarm.control.grasp_rows import GraspRow, grasp_rows
 from dualarm.errors import DualArmError
 from dualarm.plan.path.path_samples import PathSamples
 from dualarm.scenario import Scenario
@@ -94,6 +95,8 @@ class _Rows:
     h: np.ndarray
     scale: np.ndarray
     labels: tuple[tuple[str, int, str, str], ...]
+    grasp: tuple[GraspRow, ...] = ()
+    """The grasp limits of the grasp rows, in their order (after the 12 torque rows)."""
 
     def label(self, r: int) -> str:
         kind, arm, comp, side = self.labels[r]
@@ -151,35 +154,28 @@ def _build_rows(
     labels: list[tuple[str, int, str, str]] = []
     for side in ("upper", "lower"):
         labels += [("torque", j // 3 + 1, str(j % 3 + 1), side) for j in range(6)]
+    specs: tuple[GraspRow, ...] = ()
     if grasp is not None:
         fmin, fmax = grasp.normal_force
         fs = max(force_scale, *(abs(v) for v in (fmin, fmax) if np.isfinite(v)))
-        for i in range(2):
-            f, t, m = (contact_lin[:, i, k] for k in range(3))
-            f0, t0, m0 = (contact_const[:, i, k] for k in range(3))
-            one = np.ones(n)
-            rows = []
-            if np.isfinite(fmin):
-                rows.append((-f, f0 - fmin, fs, "normal", "min"))
-            if np.isfinite(fmax):
-                rows.append((f, fmax - f0, fs, "normal", "max"))
-            if grasp.friction is not None:
-                mu = grasp.friction
-                rows.append((t - mu * f, mu * f0 - t0, fs, "friction", "+t"))
-                rows.append((-t - mu * f, mu * f0 + t0, fs, "friction", "-t"))
-            if grasp.moment_max is not None:
-                ms = max(grasp.moment_max, 1e-3 * fs)
-                rows.append((m, grasp.moment_max - m0, ms, "moment", "+"))
-                rows.append((-m, grasp.moment_max + m0, ms, "moment", "-"))
-            for g, h, sc, comp, side in rows:
-                Gs.append(g[:, None, :])
-                hs.append(h[:, None])
-                scales.append(sc * one[:, None])
-                labels.append(("grasp", i + 1, comp, side))
+        ms = max(grasp.moment_max or 0.0, 1e-3 * fs)
+        one = np.ones(n)
+        specs = grasp_rows(fmin, fmax, grasp.friction, grasp.moment_max)
+        for row in specs:
+            (k0, c0), *rest = row.coef
+            g = c0 * contact_lin[:, row.arm, k0]
+            w0 = c0 * contact_const[:, row.arm, k0]
+            for k, c in rest:
+                g = g + c * contact_lin[:, row.arm, k]
+                w0 = w0 + c * contact_const[:, row.arm, k]
+            Gs.append(g[:, None, :])
+            hs.append((row.bound - w0)[:, None])
+            scales.append((ms if row.component == "moment" else fs) * one[:, None])
+            labels.append(("grasp", row.arm + 1, row.component, row.side))
     G = np.concatenate(Gs, axis=1)
     h = np.concatenate(hs, axis=1)
     scale = np.concatenate(scales, axis=1)
-    return _Rows(G / scale[..., None], h / scale, scale, tuple(labels))
+    return _Rows(G / scale[..., None], h / scale, scale, tuple(labels), specs)
 
 
 def _path_rows(

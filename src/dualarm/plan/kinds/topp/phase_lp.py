@@ -155,7 +155,7 @@ def _grasp_rows(
     moment_max for the moment)."""
     from scipy import sparse
 
-    from dualarm.control.distribution import GRASP_BACKOFF
+    from dualarm.control.grasp_rows import GRASP_BACKOFF
     from dualarm.plan.path.path_rows import _path_rows
     from dualarm.plan.path.path_samples import sample_path
 
@@ -167,9 +167,8 @@ def _grasp_rows(
     keep = [r for r, lab in enumerate(rows.labels) if lab[0] == "grasp"]
     m = len(s)
     blocks, rhs = [], []
-    for r in keep:
-        comp = rows.labels[r][2]
-        d = GRASP_BACKOFF * ((grasp.moment_max or 0.0) if comp == "moment" else weight)
+    for r, spec in zip(keep, rows.grasp, strict=True):
+        d = spec.backoff(GRASP_BACKOFF * weight, GRASP_BACKOFF)  # the controller's back-off
         g = rows.G[:, r, :] * rows.scale[:, r, None]  # back to N / N m
         h = rows.h[:, r] * rows.scale[:, r] - d
         blk = sparse.diags(0.5 * g[:, 0]) @ dB + sparse.diags(g[:, 1]) @ B[:, : dB.shape[1]]
