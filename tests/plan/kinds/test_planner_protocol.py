@@ -18,6 +18,7 @@ from dualarm.plan.kinds.free.free_kind import FreeOptions
 from dualarm.plan.kinds.options import NoOptions, kind_options, option_names
 from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.registry import KINDS, get_kind
+from dualarm.plan.kinds.robust_kinds import RobustOptions
 from dualarm.plan.kinds.spline import SplineOptions
 from dualarm.plan.kinds.topp.topp_kind import ToppOptions, plan_topp
 
@@ -109,3 +110,13 @@ def test_the_result_carries_plain_text(paper):
     res = optimize(paper, KindName.QUINTIC, Method.EXACT, Loop.OPEN)
     assert (res.trajectory, res.method, res.loop) == ("quintic", "exact", "open")
     assert all(type(v) is str for v in (res.trajectory, res.method, res.loop))
+
+
+def test_the_robust_options_are_a_dataclass_too():
+    with pytest.raises(DualArmError) as e:
+        kind_options(RobustOptions, {"shaping": 1.5}, "robust topp")
+    assert str(e.value) == "the robust topp option shaping must be an integer, got 1.5"
+    assert RobustOptions().checked("topp", 300) == (RobustOptions.shaping, 300)
+    assert RobustOptions(shaping=0, pool=5).checked("topp", 300) == (0, 5)
+    with pytest.raises(DualArmError, match="the robust spline option pool must be an integer >= 1"):
+        RobustOptions(pool=0).checked("spline", 300)

@@ -34,11 +34,13 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.options import kind_options, option_names
 from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result
@@ -51,6 +53,27 @@ from dualarm.sim import ClosedLoop
 
 SHAPING_PLANTS = 8
 """How many of the shaping pool's hardest plants the shape is learned on (with the nominal)."""
+
+
+@dataclass(frozen=True)
+class RobustOptions:
+    """The options a robust plan of topp or spline adds to the kind's own: ``shaping``, how
+    many of the hardest shaping plants the shape is learned on (0: the nominal plant alone),
+    and ``pool``, how many shaping plants are drawn and screened (None: N)."""
+
+    shaping: int = SHAPING_PLANTS
+    pool: int | None = None
+
+    def checked(self, kind: str, samples: int) -> tuple[int, int]:
+        """(shaping plants, pool size), ``samples`` (N) for the pool when None; DualArmError
+        unless shaping >= 0 and pool >= 1."""
+        pool = samples if self.pool is None else self.pool
+        for name, v, least in (("shaping", self.shaping, 0), ("pool", pool, 1)):
+            if v < least:
+                raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
+        return int(self.shaping), int(pool)
+
+
 SHAPE_FORMULA = (
     EPSILON_FORMULA + "; the decision is the time stretch of a shape learned on the nominal plant "
     "and on plants drawn independently of the N (the shaping stream), so it holds given the shape"
@@ -91,7 +114,11 @@ def plan_robust_verified(
     """
     spec = require_uncertainty(sc)
     opts = {**dict(robust_options), **dict(options or {})}
-    count, pool_size = _robust_options(opts, kind, len(plants) if plants else spec.samples)
+    ro = kind_options(
+        RobustOptions, {k: opts.pop(k) for k in option_names(RobustOptions) if k in opts},
+        f"robust {kind}",
+    )  # fmt: skip
+    count, pool_size = ro.checked(kind, len(plants) if plants else spec.samples)
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
 
@@ -164,16 +191,6 @@ def plan_robust_verified(
         closed_loop=cl,
     )
     return dataclasses.replace(res, robust=summary)
-
-
-def _robust_options(opts: dict[str, Any], kind: str, samples: int) -> tuple[int, int]:
-    """Pop ``shaping`` and ``pool`` from the options; (shaping plants, pool size), checked."""
-    count = opts.pop("shaping", SHAPING_PLANTS)
-    pool = opts.pop("pool", samples)
-    for name, v, least in (("shaping", count, 0), ("pool", pool, 1)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < least:
-            raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
-    return int(count), int(pool)
 
 
 def _shape_failure(
