@@ -23,13 +23,13 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.model.system import DualArmSystem
+from dualarm.plan.path.constraints import limit_arrays, velocity_x_max
 from dualarm.plan.path.path_rows import (
     BIND_TOL,
     GraspLimits,
     _block_lp,
     _build_rows,
     _check_distribution,
-    _limit_arrays,
     _Rows,
     _unit,
 )
@@ -125,7 +125,7 @@ class _PolyData:
         if self.distribution == "optimal":
             tau_lin.append(M)
             con_lin.append(Klam)
-        up, lo = _limit_arrays(len(u), system.limits.tau_max, self.upper, self.lower)
+        up, lo = limit_arrays(len(u), system.limits.tau_max, self.upper, self.lower)
         rows = _build_rows(
             np.concatenate(tau_lin, axis=-1),
             G,
@@ -136,8 +136,7 @@ class _PolyData:
             self.grasp,
             self.weight,
         )
-        with np.errstate(divide="ignore"):
-            wcap = np.minimum(np.min((system.limits.qd_max / np.abs(V)) ** 2, axis=1), X_CAP)
+        wcap = velocity_x_max(V, system.limits.qd_max, X_CAP)
         data = dict(z=z, G=G, D=D, M=M, R6=R6, F0=F0, F1=F1)
         return rows, wcap, data
 

@@ -25,12 +25,12 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.model.system import DualArmSystem
+from dualarm.plan.path.constraints import limit_arrays
 from dualarm.plan.path.path_rows import (
     BIND_TOL,
     GraspLimits,
     _block_lp,
     _check_distribution,
-    _limit_arrays,
     _linprog,
     _path_rows,
     _Rows,
@@ -245,7 +245,7 @@ def distributed_time_optimal(
     if np.array_equal(as_array(scenario.task.start), as_array(scenario.task.goal)):
         raise DualArmError("the task's goal equals its start: there is no motion to time")
     p = sample_path(system, s)
-    up, lo = _limit_arrays(n, system.limits.tau_max, upper, lower)
+    up, lo = limit_arrays(n, system.limits.tau_max, upper, lower)
     weight = system.body.mass * system.body.gravity
     rows = _path_rows(p, distribution, up, lo, grasp, max(weight, 1.0))
     ds = np.diff(s)

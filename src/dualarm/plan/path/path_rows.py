@@ -1,8 +1,9 @@
 """The limits of the load-distribution LPs as linear rows per grid point, and their block LPs.
 
-**Constraints** (eq. 19 and DESIGN.md §13), all linear in (u = s̈, x = ṡ², λ) at each grid point:
-lower_j <= τ_j <= upper_j; 0 <= x <= min_j (q̇max_j / |V_j|)²; and with :class:`GraspLimits`,
-f_min <= f_i <= f_max, |t_i| <= μ f_i, |m_i| <= m_max for each arm i. ``distribution =
+**Constraints** (eq. 19 and DESIGN.md §13), all linear in (u = s̈, x = ṡ², λ) at each grid point,
+one module each in :mod:`dualarm.plan.path.constraints`: lower_j <= τ_j <= upper_j;
+0 <= x <= min_j (q̇max_j / |V_j|)²; and with :class:`GraspLimits`, f_min <= f_i <= f_max,
+|t_i| <= μ f_i, |m_i| <= m_max for each arm i. ``distribution =
 "min_norm"`` fixes λ = 0 (the paper's controller); ``"optimal"`` leaves λ free at every point.
 
 The rows G v <= h of each point are normalised by their limits (``_Rows.scale``), so the
@@ -21,10 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from dualarm.control.grasp_rows import GraspRow, grasp_rows
+from dualarm.control.grasp_rows import GraspRow
 from dualarm.errors import DualArmError
+from dualarm.plan.path.constraints import (
+    GraspLimits,
+    grasp_block,
+    grasp_limits_of,
+    torque_block,
+)
 from dualarm.plan.path.path_samples import PathSamples
-from dualarm.scenario import Scenario
 
 __all__ = [
     "BIND_TOL",
@@ -37,46 +43,6 @@ __all__ = [
 DISTRIBUTIONS = ("min_norm", "optimal")
 BIND_TOL = 1e-6
 """A limit binds where its normalised slack is at most this (relative to the limit)."""
-_COMPONENTS = ("normal", "friction", "moment")
-
-
-# ------------------------------------------------------------------------------------ inputs
-@dataclass(frozen=True)
-class GraspLimits:
-    """Limits on each arm's contact wrench in its contact frame (DESIGN.md §13).
-
-    normal_force : (f_min, f_max) [N] on the normal force f_i (> 0 pushes into the object);
-        f_max may be ``inf``
-    friction : μ >= 0 with |t_i| <= μ f_i, or None (no friction limit)
-    moment_max : m_max >= 0 [N m] with |m_i| <= m_max, or None
-    """
-
-    normal_force: tuple[float, float]
-    friction: float | None = None
-    moment_max: float | None = None
-
-    def __post_init__(self) -> None:
-        lo, hi = (float(v) for v in self.normal_force)
-        if np.isnan(lo) or np.isnan(hi) or lo > hi or lo == np.inf:
-            raise DualArmError(
-                f"grasp normal_force must be [min, max] with min <= max, got {self.normal_force}"
-            )
-        if self.friction is not None and not (np.isfinite(self.friction) and self.friction >= 0):
-            raise DualArmError(f"grasp friction must be finite and >= 0, got {self.friction}")
-        if self.moment_max is not None and not (
-            self.moment_max >= 0 and not np.isnan(self.moment_max)
-        ):
-            raise DualArmError(f"grasp moment_max must be >= 0, got {self.moment_max}")
-        object.__setattr__(self, "normal_force", (lo, hi))
-
-
-def grasp_limits_of(scenario: Scenario) -> GraspLimits | None:
-    """The scenario's ``[grasp]`` limits as :class:`GraspLimits` (None without them)."""
-    g = scenario.grasp
-    if g is None:
-        return None
-    lo, hi, _, _ = g.bounds()
-    return GraspLimits((lo, hi), g.friction, g.moment_max)
 
 
 def _check_distribution(distribution: str) -> None:
@@ -110,30 +76,6 @@ def _unit(rows: _Rows, r: int) -> str:
     return "N m" if kind == "torque" or comp == "moment" else "N"
 
 
-def _limit_arrays(
-    n: int, tmax: np.ndarray, upper: np.ndarray | None, lower: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray]:
-    up = tmax if upper is None else np.asarray(upper, dtype=float)
-    lo = -tmax if lower is None else np.asarray(lower, dtype=float)
-    try:
-        up = np.broadcast_to(up, (n, 6))
-        lo = np.broadcast_to(lo, (n, 6))
-    except ValueError:
-        raise DualArmError(
-            f"torque limits must have shape (6,) or ({n}, 6), got {np.shape(upper)} and "
-            f"{np.shape(lower)}"
-        ) from None
-    if not (np.all(np.isfinite(up)) and np.all(np.isfinite(lo))):
-        raise DualArmError("torque limits must be finite")
-    if np.any(lo > up):
-        k, j = np.argwhere(lo > up)[0]
-        raise DualArmError(
-            f"torque lower limit above the upper one at grid point {k}, joint {j}: "
-            f"{lo[k, j]:g} > {up[k, j]:g} N m"
-        )
-    return up, lo
-
-
 def _build_rows(
     tau_lin: np.ndarray,
     tau_const: np.ndarray,
@@ -145,37 +87,17 @@ def _build_rows(
     force_scale: float,
 ) -> _Rows:
     """Rows G v <= h in the variables v (k,) with τ = tau_lin v + tau_const (n, 6, k), (n, 6)
-    and the contact-frame wrench contact_lin v + contact_const (n, 2, 3, k), (n, 2, 3)."""
-    n = tau_lin.shape[0]
-    Gs = [tau_lin, -tau_lin]
-    hs = [upper - tau_const, tau_const - lower]
-    tscale = np.maximum(np.maximum(np.abs(upper), np.abs(lower)), 1e-9)
-    scales = [tscale, tscale]
-    labels: list[tuple[str, int, str, str]] = []
-    for side in ("upper", "lower"):
-        labels += [("torque", j // 3 + 1, str(j % 3 + 1), side) for j in range(6)]
-    specs: tuple[GraspRow, ...] = ()
+    and the contact-frame wrench contact_lin v + contact_const (n, 2, 3, k), (n, 2, 3): the
+    blocks of :mod:`dualarm.plan.path.constraints` (torque, then grasp), normalised."""
+    blocks = [torque_block(tau_lin, tau_const, upper, lower)]
     if grasp is not None:
-        fmin, fmax = grasp.normal_force
-        fs = max(force_scale, *(abs(v) for v in (fmin, fmax) if np.isfinite(v)))
-        ms = max(grasp.moment_max or 0.0, 1e-3 * fs)
-        one = np.ones(n)
-        specs = grasp_rows(fmin, fmax, grasp.friction, grasp.moment_max)
-        for row in specs:
-            (k0, c0), *rest = row.coef
-            g = c0 * contact_lin[:, row.arm, k0]
-            w0 = c0 * contact_const[:, row.arm, k0]
-            for k, c in rest:
-                g = g + c * contact_lin[:, row.arm, k]
-                w0 = w0 + c * contact_const[:, row.arm, k]
-            Gs.append(g[:, None, :])
-            hs.append((row.bound - w0)[:, None])
-            scales.append((ms if row.component == "moment" else fs) * one[:, None])
-            labels.append(("grasp", row.arm + 1, row.component, row.side))
-    G = np.concatenate(Gs, axis=1)
-    h = np.concatenate(hs, axis=1)
-    scale = np.concatenate(scales, axis=1)
-    return _Rows(G / scale[..., None], h / scale, scale, tuple(labels), specs)
+        blocks.append(grasp_block(contact_lin, contact_const, grasp, force_scale))
+    G = np.concatenate([b.G for b in blocks], axis=1)
+    h = np.concatenate([b.h for b in blocks], axis=1)
+    scale = np.concatenate([b.scale for b in blocks], axis=1)
+    labels = tuple(lab for b in blocks for lab in b.labels)
+    specs = tuple(g for b in blocks for g in b.grasp)
+    return _Rows(G / scale[..., None], h / scale, scale, labels, specs)
 
 
 def _path_rows(

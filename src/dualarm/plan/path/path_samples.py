@@ -32,6 +32,7 @@ import numpy as np
 
 from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
+from dualarm.plan.path.constraints.velocity import X_CAP, velocity_x_max
 from dualarm.scenario import as_array
 
 __all__ = [
@@ -42,9 +43,6 @@ __all__ = [
     "object_to_base",
     "sample_path",
 ]
-
-X_CAP = 1e8
-"""Upper bound on ṡ² [1/s²] (and on w = 1/T² [1/s²]) where no velocity limit binds."""
 
 
 # ------------------------------------------------------------------------- internal wrenches
@@ -154,8 +152,7 @@ def sample_path(system: DualArmSystem, s: np.ndarray) -> PathSamples:
     basis = internal_wrench_basis(system)
     R6, M, Klam = _internal_maps(system, z, q, basis)
     cf = system.contact_frame_wrenches
-    with np.errstate(divide="ignore"):
-        xv = np.minimum(np.min((system.limits.qd_max / np.abs(V)) ** 2, axis=1), X_CAP)
+    xv = velocity_x_max(V, system.limits.qd_max, X_CAP)
     return PathSamples(
         s=s,
         z=z,

@@ -13,6 +13,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.model.limits import Limits
+from dualarm.plan.path.constraints.velocity import velocity_x_max
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
 
@@ -112,9 +113,7 @@ def toppra_constraints(
             self.dof = 3
 
         def compute_constraint_params(self, path: Any, gridpoints: np.ndarray) -> tuple:
-            with np.errstate(divide="ignore"):
-                sd_max = np.min(vmax / np.abs(V), axis=1)
-            xmax = np.minimum(sd_max, 1e8) ** 2
+            xmax = velocity_x_max(V, vmax, 1e16)  # ṡ capped at 1e8
             xbound = np.stack([np.zeros(len(s)), xmax], axis=1)
             return None, None, None, None, None, None, xbound
 

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.path.constraints import velocity_x_max
 from dualarm.plan.path.path_rows import GraspLimits
 from dualarm.plan.path.straight_path import path_coefficients
 from dualarm.scenario import as_array
@@ -253,9 +254,7 @@ class PathLP:
         self._A = sparse.vstack(blocks).tocsr()
         grid_of_row = np.arange(self._A.shape[0]) % len(self.s)
         self._active = np.flatnonzero(grid_of_row % SUBSAMPLE == 0)
-        with np.errstate(divide="ignore"):
-            xv = np.min((self.limits.qd_max / np.abs(V)) ** 2, axis=1)
-        self._xmax = np.minimum(xv, 1e8)
+        self._xmax = velocity_x_max(V, self.limits.qd_max, 1e8)
         w = np.ones(len(self.s)) if weights is None else np.asarray(weights, dtype=float)
         self._objective = -(B.T @ w)
         self._bounds = [(0.0, 0.0)] + [(0.0, None)] * (n - 2) + [(0.0, 0.0)]
