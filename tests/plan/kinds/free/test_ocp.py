@@ -133,9 +133,9 @@ def test_brute_force_fine_grid(paper, planned):
     traj, info = planned
     check = _numpy_check(paper, traj)
     _assert_inside_limits(check, 0.1)
-    assert np.max(np.abs(check["tau"]) / check["limits"][3]) >= 0.995
+    assert np.max(np.abs(check["tau"]) / check["limits"].tau_max) >= 0.995
     # the planner's own (compiled) re-check says the same
-    ratio = np.max(np.abs(check["tau"]) / check["limits"][3])
+    ratio = np.max(np.abs(check["tau"]) / check["limits"].tau_max)
     assert info.max_torque_ratio == pytest.approx(ratio, abs=1e-9)
     assert info.check_points == CHECK and info.within_limits
 
