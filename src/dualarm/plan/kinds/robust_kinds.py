@@ -34,11 +34,14 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.kinds.options import kind_options, option_names
+from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.plan.robust.failures import diagnose
@@ -50,6 +53,27 @@ from dualarm.sim import ClosedLoop
 
 SHAPING_PLANTS = 8
 """How many of the shaping pool's hardest plants the shape is learned on (with the nominal)."""
+
+
+@dataclass(frozen=True)
+class RobustOptions:
+    """The options a robust plan of topp or spline adds to the kind's own: ``shaping``, how
+    many of the hardest shaping plants the shape is learned on (0: the nominal plant alone),
+    and ``pool``, how many shaping plants are drawn and screened (None: N)."""
+
+    shaping: int = SHAPING_PLANTS
+    pool: int | None = None
+
+    def checked(self, kind: str, samples: int) -> tuple[int, int]:
+        """(shaping plants, pool size), ``samples`` (N) for the pool when None; DualArmError
+        unless shaping >= 0 and pool >= 1."""
+        pool = samples if self.pool is None else self.pool
+        for name, v, least in (("shaping", self.shaping, 0), ("pool", pool, 1)):
+            if v < least:
+                raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
+        return int(self.shaping), int(pool)
+
+
 SHAPE_FORMULA = (
     EPSILON_FORMULA + "; the decision is the time stretch of a shape learned on the nominal plant "
     "and on plants drawn independently of the N (the shaping stream), so it holds given the shape"
@@ -70,7 +94,7 @@ def plan_robust_verified(
     loop: str,
     seed: int,
     *,
-    planner: Callable[..., PlanResult],
+    planner: Planner,
     robust_options: tuple[tuple[str, Any], ...] = (),
     bounds: tuple[float, float],
     tol: float = 1e-6,
@@ -90,17 +114,36 @@ def plan_robust_verified(
     """
     spec = require_uncertainty(sc)
     opts = {**dict(robust_options), **dict(options or {})}
-    count, pool_size = _robust_options(opts, kind, len(plants) if plants else spec.samples)
+    ro = kind_options(
+        RobustOptions, {k: opts.pop(k) for k in option_names(RobustOptions) if k in opts},
+        f"robust {kind}",
+    )  # fmt: skip
+    count, pool_size = ro.checked(kind, len(plants) if plants else spec.samples)
     t0 = time.perf_counter()
     cl = closed_loop if closed_loop is not None else ClosedLoop(sc)
-    common = dict(bounds=bounds, tol=tol, callback=callback, closed_loop=cl, options=opts)
-    nominal = planner(sc, kind, method, loop, seed, **common)
+
+    def plan_on(on: list[ClosedLoop] | None) -> PlanResult:
+        return planner(
+            sc,
+            kind,
+            method,
+            loop,
+            seed,
+            bounds=bounds,
+            tol=tol,
+            callback=callback,
+            closed_loop=cl,
+            plants=on,
+            options=opts,
+        )
+
+    nominal = plan_on(None)
     pool = PlantSet(sc, pool_size, stream=SHAPING)
     screen = pool.evaluate([nominal.reference])
     chosen = hardest_plants(screen.worst[0], min(count, len(pool)))
     loops = [cl, *(pool.closed_loops[i] for i in chosen)]
     try:
-        shaped = planner(sc, kind, method, loop, seed, **common, plants=loops)
+        shaped = plan_on(loops)
     except InfeasibleError as exc:
         raise _shape_failure(
             sc, kind, nominal, cl, chosen, len(pool), bounds, plants, exc
@@ -148,16 +191,6 @@ def plan_robust_verified(
         loop_scenario=cl.scenario,
     )
     return dataclasses.replace(res, robust=summary)
-
-
-def _robust_options(opts: dict[str, Any], kind: str, samples: int) -> tuple[int, int]:
-    """Pop ``shaping`` and ``pool`` from the options; (shaping plants, pool size), checked."""
-    count = opts.pop("shaping", SHAPING_PLANTS)
-    pool = opts.pop("pool", samples)
-    for name, v, least in (("shaping", count, 0), ("pool", pool, 1)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < least:
-            raise DualArmError(f"the robust {kind} option {name} must be an integer >= {least}")
-    return int(count), int(pool)
 
 
 def _shape_failure(

@@ -12,6 +12,8 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.model.limits import Limits
+from dualarm.plan.path.constraints.velocity import velocity_x_max
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
 
@@ -77,13 +79,13 @@ def path_coefficients(
 
 
 def toppra_constraints(
-    s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, V: np.ndarray, limits: np.ndarray
+    s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, V: np.ndarray, limits: Limits
 ) -> list[Any]:
     """toppra constraints with precomputed (vectorised) coefficients on the grid ``s``."""
     from toppra.constraint import DiscretizationType, LinearConstraint
     from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
-    tmax, vmax = limits[3], limits[2]
+    tmax, vmax = limits.tau_max, limits.qd_max
     F = np.vstack([np.eye(6), -np.eye(6)])
     g = np.concatenate([tmax, tmax])
 
@@ -111,9 +113,7 @@ def toppra_constraints(
             self.dof = 3
 
         def compute_constraint_params(self, path: Any, gridpoints: np.ndarray) -> tuple:
-            with np.errstate(divide="ignore"):
-                sd_max = np.min(vmax / np.abs(V), axis=1)
-            xmax = np.minimum(sd_max, 1e8) ** 2
+            xmax = velocity_x_max(V, vmax, 1e16)  # ṡ capped at 1e8
             xbound = np.stack([np.zeros(len(s)), xmax], axis=1)
             return None, None, None, None, None, None, xbound
 
@@ -124,7 +124,7 @@ def solve_parameterization(
     scenario: Scenario,
     s: np.ndarray,
     coeffs: tuple[np.ndarray, ...],
-    limits: np.ndarray,
+    limits: Limits,
 ) -> np.ndarray:
     """ṡ (N,) of the time-optimal rest-to-rest parameterization; InfeasibleError if none."""
     import toppra.algorithm as algo

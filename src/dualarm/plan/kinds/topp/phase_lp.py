@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
+from dualarm.plan.path.constraints import velocity_x_max
 from dualarm.plan.path.path_rows import GraspLimits
 from dualarm.plan.path.straight_path import path_coefficients
 from dualarm.scenario import as_array
@@ -155,21 +156,20 @@ def _grasp_rows(
     moment_max for the moment)."""
     from scipy import sparse
 
-    from dualarm.control.distribution import GRASP_BACKOFF
+    from dualarm.control.grasp_rows import GRASP_BACKOFF
     from dualarm.plan.path.path_rows import _path_rows
     from dualarm.plan.path.path_samples import sample_path
 
     system = closed_loop.model
     p = sample_path(system, s)
     weight = max(system.body.mass * system.body.gravity, 1.0)
-    tmax = np.broadcast_to(system.limits[3], (len(s), 6))
+    tmax = np.broadcast_to(system.limits.tau_max, (len(s), 6))
     rows = _path_rows(p, distribution, tmax, -tmax, grasp, weight)
     keep = [r for r, lab in enumerate(rows.labels) if lab[0] == "grasp"]
     m = len(s)
     blocks, rhs = [], []
-    for r in keep:
-        comp = rows.labels[r][2]
-        d = GRASP_BACKOFF * ((grasp.moment_max or 0.0) if comp == "moment" else weight)
+    for r, spec in zip(keep, rows.grasp, strict=True):
+        d = spec.backoff(GRASP_BACKOFF * weight, GRASP_BACKOFF)  # the controller's back-off
         g = rows.G[:, r, :] * rows.scale[:, r, None]  # back to N / N m
         h = rows.h[:, r] * rows.scale[:, r] - d
         blk = sparse.diags(0.5 * g[:, 0]) @ dB + sparse.diags(g[:, 1]) @ B[:, : dB.shape[1]]
@@ -254,9 +254,7 @@ class PathLP:
         self._A = sparse.vstack(blocks).tocsr()
         grid_of_row = np.arange(self._A.shape[0]) % len(self.s)
         self._active = np.flatnonzero(grid_of_row % SUBSAMPLE == 0)
-        with np.errstate(divide="ignore"):
-            xv = np.min((self.limits[2] / np.abs(V)) ** 2, axis=1)
-        self._xmax = np.minimum(xv, 1e8)
+        self._xmax = velocity_x_max(V, self.limits.qd_max, 1e8)
         w = np.ones(len(self.s)) if weights is None else np.asarray(weights, dtype=float)
         self._objective = -(B.T @ w)
         self._bounds = [(0.0, 0.0)] + [(0.0, None)] * (n - 2) + [(0.0, 0.0)]
