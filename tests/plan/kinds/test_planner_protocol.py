@@ -15,7 +15,7 @@ from dualarm.errors import DualArmError
 from dualarm.names import KindName, Loop, Method
 from dualarm.plan import optimize
 from dualarm.plan.kinds.free.free_kind import FreeOptions
-from dualarm.plan.kinds.options import NoOptions, kind_options, option_names
+from dualarm.plan.kinds.kind_options import NoOptions, kind_options, option_names
 from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.registry import KINDS, get_kind
 from dualarm.plan.kinds.robust_kinds import RobustOptions

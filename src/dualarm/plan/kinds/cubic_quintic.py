@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.kinds.options import NoOptions, kind_options
+from dualarm.plan.kinds.kind_options import NoOptions, kind_options
 from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet
 from dualarm.plan.robust.scenario_approach import RobustProblem, Solve, bisection_solve, robust_plan

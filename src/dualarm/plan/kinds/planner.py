@@ -30,7 +30,7 @@ class Planner(Protocol):
     scenario's own plant, else the closed loops to verify on (a sequence of ``ClosedLoop``;
     a robust planner's: its training :class:`~dualarm.plan.robust.plants.PlantSet`), hence
     typed ``Any`` here and narrowed by each planner; ``options``:
-    the kind's own settings (:mod:`dualarm.plan.kinds.options`).
+    the kind's own settings (:mod:`dualarm.plan.kinds.kind_options`).
     """
 
     def __call__(

@@ -23,7 +23,7 @@ Every planner is a :class:`~dualarm.plan.kinds.planner.Planner`: it returns a
 ``(scenario, kind, method, loop, seed, *, bounds, tol, callback, closed_loop, plants, options)``
 (a misspelt keyword is a TypeError); ``plants`` (closed loops of plant variants sharing the
 controller's model) is used by the closed-loop-verified kinds topp, spline and free, and
-``options`` is the kind's options dataclass as a mapping (:mod:`dualarm.plan.kinds.options`).
+``options`` is the kind's options dataclass as a mapping (:mod:`dualarm.plan.kinds.kind_options`).
 The names of kinds, methods and loops are the string enums of :mod:`dualarm.names`;
 the registry's keys, and what it hands out, are their plain text.
 

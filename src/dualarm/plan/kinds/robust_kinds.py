@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.kinds.options import kind_options, option_names
+from dualarm.plan.kinds.kind_options import kind_options, option_names
 from dualarm.plan.kinds.planner import Planner
 from dualarm.plan.kinds.verify import StretchProblem
 from dualarm.plan.result import PlanResult, verified_result

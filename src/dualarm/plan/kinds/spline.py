@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.kinds.options import kind_options
+from dualarm.plan.kinds.kind_options import kind_options
 from dualarm.plan.kinds.verify import Tightened, as_closed_loops, check_within_bounds, tighten
 from dualarm.plan.path.path_checks import is_rest_to_rest
 from dualarm.plan.path.toppra_bound import TimeOptimalBound, bound_on_loop

@@ -32,7 +32,7 @@ import numpy as np
 
 from dualarm.model.grasp import to_base_frame
 from dualarm.model.system import DualArmSystem
-from dualarm.plan.path.constraints.velocity import X_CAP, velocity_x_max
+from dualarm.plan.path.constraints.velocity_limit import X_CAP, velocity_x_max
 from dualarm.scenario import as_array
 
 __all__ = [

@@ -13,7 +13,7 @@ import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.model.limits import Limits
-from dualarm.plan.path.constraints.velocity import velocity_x_max
+from dualarm.plan.path.constraints.velocity_limit import velocity_x_max
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import ClosedLoop
 

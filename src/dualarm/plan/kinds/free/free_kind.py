@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.plan.kinds.options import kind_options
+from dualarm.plan.kinds.kind_options import kind_options
 from dualarm.plan.kinds.verify import check_within_bounds, make_executable
 from dualarm.plan.result import PlanResult, verified_result
 from dualarm.scenario import Scenario

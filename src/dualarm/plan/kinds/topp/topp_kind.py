@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from dualarm.errors import DualArmError, InfeasibleError
-from dualarm.plan.kinds.options import kind_options
+from dualarm.plan.kinds.kind_options import kind_options
 from dualarm.plan.kinds.topp.phase_lp import GRID, INTERVALS, PathLP, PhaseProfile
 from dualarm.plan.kinds.verify import (
     FeedbackRun,

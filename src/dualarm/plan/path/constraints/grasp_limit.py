@@ -11,7 +11,7 @@ import numpy as np
 
 from dualarm.control.grasp_rows import GraspRow, grasp_rows
 from dualarm.errors import DualArmError
-from dualarm.plan.path.constraints.rows import Label, RowBlock
+from dualarm.plan.path.constraints.row_block import Label, RowBlock
 from dualarm.scenario import Scenario
 
 __all__ = ["GraspLimits", "grasp_block", "grasp_limits_of"]

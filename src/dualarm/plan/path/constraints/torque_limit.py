@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from dualarm.errors import DualArmError
-from dualarm.plan.path.constraints.rows import Label, RowBlock
+from dualarm.plan.path.constraints.row_block import Label, RowBlock
 
 __all__ = ["limit_arrays", "torque_block"]
 
