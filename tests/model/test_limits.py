@@ -36,3 +36,17 @@ def test_limits_are_frozen_and_round_trip(paper):
     assert np.array_equal(half.tau_max, lim.tau_max * 0.5)
     with pytest.raises(ValueError, match="6 joints"):
         Limits(np.zeros(5), np.zeros(5), np.zeros(5), np.zeros(5))
+
+
+def test_code_written_for_the_packed_array_keeps_working(paper):
+    """Before the names, ``system.limits`` was the (4, 6) array: indexing, iterating and
+    np.asarray read it as they did."""
+    lim = DualArmSystem(paper).limits
+    assert np.array_equal(lim[3], lim.tau_max) and np.array_equal(lim[2], lim.qd_max)
+    assert np.array_equal(lim[:, 0], lim.packed()[:, 0])
+    rows = list(lim)
+    assert len(rows) == 4 and all(
+        np.array_equal(r, p) for r, p in zip(rows, lim.packed(), strict=True)
+    )
+    assert np.array_equal(np.asarray(lim), lim.packed())
+    assert np.array_equal(0.97 * np.asarray(lim)[3], 0.97 * lim.tau_max)

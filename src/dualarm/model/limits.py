@@ -4,7 +4,8 @@
 ``qd_max`` [rad/s] and the torque ``tau_max`` [N m] of each of the six joints (arm 1's three,
 then arm 2's), each a (6,) float array. The compiled kernels take the four as one (4, 6) array,
 rows in that order (:meth:`Limits.packed`; ``sim/kernels/`` index it by row); everything else
-uses the names.
+uses the names. Indexing a Limits (``limits[3]``) and ``np.asarray(limits)`` read the packed
+array, as code written before the names did.
 """
 
 from __future__ import annotations
@@ -36,6 +37,16 @@ class Limits:
         object.__setattr__(self, "_packed", packed)
         for i, name in enumerate(LIMIT_ROWS):  # the rows are views of the packed array
             object.__setattr__(self, name, packed[i])
+
+    def __getitem__(self, key: int | slice | tuple) -> np.ndarray:
+        """The packed array indexed, as ``limits[3]`` read the torque limits before the names
+        (code written against the (4, 6) array keeps working)."""
+        return self._packed[key]
+
+    def __array__(self, dtype: object = None, copy: bool | None = None) -> np.ndarray:
+        """``np.asarray(limits)``: the packed (4, 6) array (a copy when asked)."""
+        a = self._packed if dtype is None else self._packed.astype(dtype)
+        return a.copy() if copy else a
 
     def packed(self) -> np.ndarray:
         """The (4, 6) array of the kernels: rows q_min, q_max, qd_max, tau_max (the same
