@@ -14,7 +14,8 @@ import pytest
 
 import dualarm
 from dualarm.sim import kernels
-from dualarm.sim.plant_batch import control_steps, noise_sequence
+from dualarm.sim.packed_loop import control_steps
+from dualarm.sim.plant_batch import noise_sequence
 from dualarm.sim.simulate import ClosedLoop, simulate, simulate_batch
 from dualarm.trajectory.polynomial import polynomial_trajectory, task_trajectory
 

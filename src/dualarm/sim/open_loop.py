@@ -7,7 +7,6 @@ distribution`) and the inverse dynamics with it. Units: m, rad, s, N, N m.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,14 +19,12 @@ from dualarm.errors import DualArmError, SimulationError
 from dualarm.model.arm import SINGULAR_TOL
 from dualarm.model.grasp import to_base_frame
 from dualarm.sim import kernels
+from dualarm.sim.packed_loop import PackedLoop
 from dualarm.trajectory.trajectory import Trajectory
-
-if TYPE_CHECKING:
-    from dualarm.sim.simulate import ClosedLoop
 
 
 def min_norm_inverse_dynamics(
-    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
+    loop: PackedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, q̇, τ) (N, 6) of the controller model's minimum-norm inverse dynamics (eq. 4, 8)
     along (z, ż, z̈) (N, 3): the open loop, compiled. Joint angles are unwrapped by continuity
@@ -63,7 +60,7 @@ def min_norm_inverse_dynamics(
 
 
 def planned_inverse_dynamics(
-    loop: ClosedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, *, ideal: bool = False
+    loop: PackedLoop, z: np.ndarray, zd: np.ndarray, zdd: np.ndarray, *, ideal: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, q̇, τ) (N, 6) along (z, ż, z̈) (N, 3) with the loop's load distribution: the
     minimum-norm inverse dynamics plus, with ``optimal``, J_Bᵀ F_int of the controller's
@@ -78,7 +75,7 @@ def planned_inverse_dynamics(
 
 
 def internal_wrench_table(
-    loop: ClosedLoop, trajectory: Trajectory, t_end: float | None = None
+    loop: PackedLoop, trajectory: Trajectory, t_end: float | None = None
 ) -> np.ndarray:
     """(M, 6) the planned internal wrench (object frame) the controller adds along
     ``trajectory`` with ``load_distribution = "optimal"``, at t0 + k dt up to ``t_end``
@@ -98,7 +95,7 @@ def internal_wrench_table(
 
 
 def internal_tables(
-    loop: ClosedLoop, trajs: Sequence[Trajectory], ends: np.ndarray
+    loop: PackedLoop, trajs: Sequence[Trajectory], ends: np.ndarray
 ) -> np.ndarray | None:
     """(B, M, 6) the internal wrench tables of a batch (padded with their last row), or None
     for the paper's distribution. A trajectory repeated in the batch is planned once."""

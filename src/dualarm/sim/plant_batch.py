@@ -13,7 +13,6 @@ import threading
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,10 +22,8 @@ from dualarm.model.system import DualArmSystem
 from dualarm.scenario import PlantParams, Scenario, as_array
 from dualarm.sim.kernels.layout import pack_dynamics
 from dualarm.sim.kernels.stiffness import integration_substeps
+from dualarm.sim.packed_loop import PackedLoop, friction
 from dualarm.sim.preflight import check_plant_start
-
-if TYPE_CHECKING:
-    from dualarm.sim.simulate import ClosedLoop
 
 NOISE_BLOCK = 1024
 """Rows of measurement noise drawn at a time: a sequence grows by whole blocks."""
@@ -76,18 +73,6 @@ def noise_sequence(plant: PlantParams, n_samples: int) -> np.ndarray:
         [np.full(6, plant.joint_angle_noise), np.full(6, plant.joint_velocity_noise)]
     )
     return raw[: max(1, int(n_samples))] * scale
-
-
-def control_steps(plant: PlantParams, dt: float) -> int:
-    """Integration steps per controller sample (0 = continuous control)."""
-    if plant.control_period <= 0:
-        return 0
-    return max(1, round(plant.control_period / dt))
-
-
-def friction(plant: PlantParams) -> np.ndarray:
-    """(6,) viscous joint friction coefficients [N m s/rad]."""
-    return as_array(plant.viscous_friction)
 
 
 PLANT_KEYS = (
@@ -154,7 +139,7 @@ class PlantBatch:
 
 
 def pack_plants(
-    loop: ClosedLoop, plants: Sequence[Scenario], *, check_start: bool = False
+    loop: PackedLoop, plants: Sequence[Scenario], *, check_start: bool = False
 ) -> PlantBatch:
     """The simulated robots of ``plants`` packed for :meth:`ClosedLoop.run` (``plants=``): scenarios
     that differ from ``loop``'s only in the [plant] keys of PLANT_KEYS; each with the RK4

@@ -11,18 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dualarm.model.grasp import to_base_frame
 from dualarm.sim.kernels import recorded_extras
+from dualarm.sim.packed_loop import PackedLoop
 from dualarm.sim.rollout_data import LIMIT_KEYS, BatchMargins, Rollout
 from dualarm.sim.sampling import sample_count
 from dualarm.trajectory.trajectory import Trajectory
-
-if TYPE_CHECKING:
-    from dualarm.sim.simulate import ClosedLoop
 
 
 @dataclass(frozen=True)
@@ -41,7 +38,7 @@ class BatchRun:
 
 
 def build_rollouts(
-    loop: ClosedLoop, trajectories: Sequence[Trajectory], run: BatchRun
+    loop: PackedLoop, trajectories: Sequence[Trajectory], run: BatchRun
 ) -> list[Rollout]:
     """The :class:`Rollout` of every rollout of a recorded ``run`` of ``trajectories``."""
     rec = run.rec

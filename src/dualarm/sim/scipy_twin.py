@@ -58,7 +58,8 @@ from dualarm.errors import SimulationError, UnreachableError
 from dualarm.model.system import DualArmSystem
 from dualarm.scenario import Scenario, as_array
 from dualarm.sim import kernels
-from dualarm.sim.plant_batch import control_steps, friction, noise_sequence
+from dualarm.sim.packed_loop import control_steps, friction
+from dualarm.sim.plant_batch import noise_sequence
 from dualarm.sim.simulate import Rollout, sample_times
 from dualarm.trajectory.trajectory import Trajectory
 

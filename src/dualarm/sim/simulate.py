@@ -15,8 +15,7 @@ import numpy as np
 
 from dualarm.errors import SimulationError
 from dualarm.model.arm import SINGULAR_TOL
-from dualarm.model.system import DualArmSystem
-from dualarm.scenario import Scenario, as_array, as_scenario
+from dualarm.scenario import Scenario, as_scenario
 from dualarm.sim import kernels
 from dualarm.sim.kernels.layout import (
     OPT_FINT_DT,
@@ -25,28 +24,18 @@ from dualarm.sim.kernels.layout import (
     OPT_NOISE_ROW,
     OPT_REDISTRIBUTE,
     OPT_SUBSTEPS,
-    pack_dynamics,
-    pack_gains,
-    pack_geometry,
     pack_options,
     pack_references,
 )
-from dualarm.sim.kernels.stiffness import integration_substeps
 from dualarm.sim.open_loop import (
     internal_tables,
     internal_wrench_table,
     min_norm_inverse_dynamics,
     planned_inverse_dynamics,
 )
-from dualarm.sim.plant_batch import (
-    PlantBatch,
-    control_steps,
-    friction,
-    noise_sequence,
-    pack_plants,
-    plant_noise,
-)
-from dualarm.sim.preflight import check_plant_start, check_record_size
+from dualarm.sim.packed_loop import PackedLoop
+from dualarm.sim.plant_batch import PlantBatch, noise_sequence, pack_plants, plant_noise
+from dualarm.sim.preflight import check_record_size
 from dualarm.sim.rollout_build import BatchRun, build_rollouts
 from dualarm.sim.rollout_data import BatchMargins, Rollout
 from dualarm.sim.sampling import balanced_order, end_times, sample_times
@@ -55,8 +44,9 @@ from dualarm.trajectory.trajectory import Trajectory
 REC_KEYS = ("z", "zd", "q", "qd", "tau", "tau_applied", "wrench", "V")
 
 
-class ClosedLoop:
-    """The compiled closed loop of one scenario, with its packed parameters.
+class ClosedLoop(PackedLoop):
+    """The compiled closed loop of one scenario, run on its packed parameters
+    (:class:`~dualarm.sim.packed_loop.PackedLoop`, which it is).
 
     Build it once per scenario and pass it down (docs/architecture.md): the planner, the bound
     and the study share one instance instead of looking it up.
@@ -66,40 +56,6 @@ class ClosedLoop:
     the largest |λ| of the closed loop linearised along the path, so that |λ| h <= 1. Raises
     ScenarioError when that would take more than 1000 steps per sample.
     """
-
-    def __init__(self, scenario: Scenario, *, substeps: int | None = None) -> None:
-        self.scenario = scenario
-        self.model = DualArmSystem(scenario)
-        self.plant_model = DualArmSystem.plant(scenario)
-        self.geo = pack_geometry(self.model)
-        self.dyn_c = pack_dynamics(self.model)
-        self.dyn_p = pack_dynamics(self.plant_model)
-        p = scenario.plant
-        self.fric = friction(p)
-        c = scenario.controller
-        self.gains = pack_gains(as_array(c.gamma), as_array(c.Ks), as_array(c.internal_force))
-        self.distribution = c.load_distribution
-        self.redistribute = bool(c.redistribute_feedback)
-        self.grasp = scenario.grasp
-        weight = scenario.object.mass * scenario.gravity
-        self.grasp_options = (
-            None if scenario.grasp is None else (*scenario.grasp.bounds(), max(weight, 1.0))
-        )
-        m = self.model
-        self.lim = m.limits.packed()  # the kernels read the packed (4, 6) array
-        self.dt = scenario.simulation.dt
-        self.every = control_steps(p, self.dt)
-        self.q_ref = m.start_configuration
-        self.z_start = as_array(scenario.task.start) + as_array(p.initial_error)
-        self.zd_start = as_array(scenario.task.start_velocity)
-        check_plant_start(scenario, self.plant_model, self.z_start)
-        # RK4 steps per sample period: from the closed loop's fastest mode along the path
-        # (sim/kernels/stiffness.py); ``substeps`` overrides the choice (tests)
-        args = (self.geo, self.dyn_c, self.dyn_p, self.fric, self.gains, SINGULAR_TOL)
-        self.fastest_mode, auto = integration_substeps(
-            args, scenario.task.start, scenario.task.goal, self.dt, self.every == 0, scenario.name
-        )
-        self.substeps = auto if substeps is None else int(substeps)
 
     def noise(self, n_samples: int) -> np.ndarray:
         """(max(n_samples, 1), 12) the plant's measurement noise, or one row of zeros without
