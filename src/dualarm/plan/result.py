@@ -178,7 +178,7 @@ class PlanResult:
             )
         lines = []
         for name, coefs in zip(("x", "y", "theta"), self.reference.coefficients, strict=True):
-            terms = []
+            terms: list[str] = []
             for p, a in enumerate(coefs):
                 if abs(a) < 5e-13:
                     continue

@@ -22,6 +22,7 @@ the coefficient of power j divided by λ^j. Units: m, rad, s.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dualarm.errors import SimulationError
 from dualarm.trajectory.trajectory import Trajectory
@@ -33,7 +34,7 @@ SPLINE_FIXED = 3
 
 
 def along_path(
-    kind: str, start: np.ndarray, goal: np.ndarray, breaks: np.ndarray, s_coefs: np.ndarray
+    kind: str, start: ArrayLike, goal: ArrayLike, breaks: ArrayLike, s_coefs: ArrayLike
 ) -> Trajectory:
     """z(t) = start + s(t) (goal - start) for a piecewise-polynomial time law s(t).
 

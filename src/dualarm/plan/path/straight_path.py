@@ -123,7 +123,7 @@ def toppra_constraints(
 def solve_parameterization(
     scenario: Scenario,
     s: np.ndarray,
-    coeffs: tuple[np.ndarray, ...],
+    coeffs: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     limits: Limits,
 ) -> np.ndarray:
     """ṡ (N,) of the time-optimal rest-to-rest parameterization; InfeasibleError if none."""

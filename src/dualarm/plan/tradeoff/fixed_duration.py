@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop, Measures, measures_from_arrays
@@ -65,7 +66,7 @@ def spline_along_path(scenario: Scenario, free: np.ndarray, duration: float) -> 
 
 
 def fit_time_law(
-    reference: Trajectory, start: np.ndarray, goal: np.ndarray, n_free: int
+    reference: Trajectory, start: ArrayLike, goal: ArrayLike, n_free: int
 ) -> np.ndarray:
     """Interior control points whose S(u) fits the time law s(u T) of a straight-path
     ``reference`` (least squares on ``FIT_SAMPLES`` points, clipped to [0, 1] and sorted)."""

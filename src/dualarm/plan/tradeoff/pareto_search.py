@@ -31,6 +31,7 @@ from dualarm.plan.tradeoff.front import Front
 from dualarm.plan.tradeoff.pareto import hypervolume, nondominated
 from dualarm.scenario import Scenario
 from dualarm.sim import ClosedLoop
+from dualarm.trajectory.trajectory import Trajectory
 
 POP_SIZE = 40
 PENALTY = 10.0
@@ -44,7 +45,7 @@ def compare_with_pareto_search(
     seed: int = 0,
     closed_loop: ClosedLoop | None = None,
     budget: int | None = None,
-    t_star_reference: object | None = None,
+    t_star_reference: Trajectory | None = None,
 ) -> Front:
     """``front`` with ``extra["pareto_search"]``: NSGA-II's front, its runs and both
     hypervolumes (module docstring). ``budget`` default: the ε front's runs beyond T*."""

@@ -18,6 +18,7 @@ flat). Units: s, N m.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -62,7 +63,7 @@ class FixedDurationOCP:
         h_cost = parts.x[0] * layout.scatter_hessian(hess.map(M)(W, *consts), idx, nx)
         h_obj = parts.p[6] * h_cost + parts.p[7] * ca.DM(ca.triu(parts.Q))
         hess_lag = parts.hess_g + parts.lam_f * h_obj
-        opts = {
+        opts: dict[str, Any] = {
             "ipopt": IPOPT_OPTIONS,
             "print_time": False,
             "jac_g": ca.Function(

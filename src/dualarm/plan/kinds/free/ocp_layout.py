@@ -81,18 +81,25 @@ def continuity_matrix(N: int) -> ca.DM:
     """(6N, nx) A with A x = 0 the continuity of z' and z between intervals."""
     h = 1.0 / N
     b0, b1, b2 = offsets(N)
-    rows, cols, vals = [], [], []
+    rows: list[int] = []
+    cols: list[int] = []
+    vals: list[float] = []
+    terms: tuple[tuple[int, int, float], ...]
     for k in range(N):
         for r in range(3):
             # z'_{k+1} - z'_k - h (z''_k + z''_{k+1}) / 2
             terms = ((b1, k + 1, 1.0), (b1, k, -1.0), (b2, k, -h / 2), (b2, k + 1, -h / 2))
             for b, node, v in terms:
-                rows.append(6 * k + r), cols.append(b + 3 * node + r), vals.append(v)
+                rows.append(6 * k + r)
+                cols.append(b + 3 * node + r)
+                vals.append(v)
             # z_{k+1} - z_k - h z'_k - h² (2 z''_k + z''_{k+1}) / 6
             terms = ((b0, k + 1, 1.0), (b0, k, -1.0), (b1, k, -h),
                      (b2, k, -h * h / 3), (b2, k + 1, -h * h / 6))  # fmt: skip
             for b, node, v in terms:
-                rows.append(6 * k + 3 + r), cols.append(b + 3 * node + r), vals.append(v)
+                rows.append(6 * k + 3 + r)
+                cols.append(b + 3 * node + r)
+                vals.append(v)
     sp = ca.Sparsity.triplet(6 * N, size(N), rows, cols)
     return ca.DM(sp, ccs_values(rows, cols, vals))
 

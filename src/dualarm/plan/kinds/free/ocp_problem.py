@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -242,7 +243,7 @@ class FreePathProblem:
         # the row stays symbolic (CasADi differentiates g); its derivatives evaluate compiled
         f_jac, f_hess = compiled(f_jac), compiled(f_hess)
         W = ca.reshape(x[idx.T.ravel().tolist()], idx.shape[0], M)
-        consts = [ca.DM(ss).T, ca.DM(q_ref), ca.repmat(p[:6], 1, M)]
+        consts: list[ca.DM | ca.MX] = [ca.DM(ss).T, ca.DM(q_ref), ca.repmat(p[:6], 1, M)]
         A_eq = layout.pad_columns(layout.continuity_matrix(N), nx)
         g = ca.vertcat(ca.mtimes(ca.DM(A_eq), x), ca.vec(f_row.map(M)(W, *consts)))
         # ½ xᵀ Q x = h Σ |j|² / J_ref
@@ -255,7 +256,7 @@ class FreePathProblem:
         hess_g = layout.scatter_hessian(f_hess.map(M)(W, *consts, lam_pts), idx, nx)
         hess = hess_g + lam_f * p[7] * ca.DM(ca.triu(ca.DM(Q)))
         self.parts = NlpParts(x, p, g, jac, hess_g, lam_f, lam_g, Q)
-        opts = {
+        opts: dict[str, Any] = {
             "ipopt": IPOPT_OPTIONS,
             "print_time": False,
             "jac_g": ca.Function("jac_g", [x, p], [g, jac], ["x", "p"], ["g", "jac_g_x"]),

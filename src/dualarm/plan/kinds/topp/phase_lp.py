@@ -257,7 +257,11 @@ class PathLP:
         self._xmax = velocity_x_max(V, self.limits.qd_max, 1e8)
         w = np.ones(len(self.s)) if weights is None else np.asarray(weights, dtype=float)
         self._objective = -(B.T @ w)
-        self._bounds = [(0.0, 0.0)] + [(0.0, None)] * (n - 2) + [(0.0, 0.0)]
+        self._bounds: list[tuple[float | None, float | None]] = [
+            (0.0, 0.0),
+            *[(0.0, None)] * (n - 2),
+            (0.0, 0.0),
+        ]
         if distribution == "optimal":
             self._bounds += [(None, None)] * (3 * len(self.s))
 
