@@ -27,7 +27,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -36,9 +36,11 @@ from dualarm.plan.result import RobustSummary
 from dualarm.plan.robust.failures import PlantFailures, failures_of
 from dualarm.plan.robust.montecarlo import margin_quantiles, monte_carlo
 from dualarm.plan.robust.plants import PlantMargins, PlantSet, require_uncertainty
-from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
-from dualarm.plan.search.duration_search import bisect
+from dualarm.plan.search.duration_problem import Evaluation
+from dualarm.plan.search.duration_search import SearchProblem, bisect
 from dualarm.progress import tell
+from dualarm.scenario import Scenario
+from dualarm.trajectory.trajectory import Trajectory
 
 EPSILON_FORMULA = (
     "epsilon = 1 - (1 - confidence)^(1/N): for a scalar decision (T_f) with feasibility monotone "
@@ -57,6 +59,18 @@ COARSE_SCAN = (0.1, 0.3, 1.0)
 SCAN_PLANTS = 8
 """How many plants (smallest margins at the answer) the coarse scan checks."""
 
+
+class NominalProblem(SearchProblem, Protocol):
+    """A :class:`~dualarm.plan.search.duration_search.SearchProblem` with its ``scenario`` and
+    the reference of each duration: what a robust plan needs of the problem on the nominal
+    plant (a :class:`~dualarm.plan.search.duration_problem.DurationProblem`, or the time
+    stretch of a reference, :class:`~dualarm.plan.kinds.verify.StretchProblem`)."""
+
+    scenario: Scenario
+
+    def trajectory(self, duration: float) -> Trajectory: ...
+
+
 Solve = Callable[
     ["RobustProblem", float, float], tuple[Evaluation, int, tuple[Any, ...], tuple[str, ...]]
 ]
@@ -68,7 +82,7 @@ def bisection_solve(tol: float) -> Solve:
     robust search checks monotonicity itself)."""
 
     def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
-        res = bisect(rp, (lo, hi), tol, check_monotone=False)  # type: ignore[arg-type]
+        res = bisect(rp, (lo, hi), tol, check_monotone=False)
         return res.evaluation, res.evaluations, (), res.notes
 
     return solve  # type: ignore[return-value]
@@ -92,7 +106,7 @@ class RobustProblem:
     """
 
     def __init__(
-        self, base: DurationProblem, plants: PlantSet, active: Sequence[int] | None = None
+        self, base: NominalProblem, plants: PlantSet, active: Sequence[int] | None = None
     ) -> None:
         if base.loop != "closed":
             raise DualArmError("robust planning needs the closed loop: the open loop has no plant")
@@ -329,7 +343,7 @@ def _coarse_scan(
 
 
 def robust_plan(
-    problem: DurationProblem,
+    problem: NominalProblem,
     solve: Solve,
     bounds: tuple[float, float],
     *,

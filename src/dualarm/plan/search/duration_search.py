@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -18,6 +19,22 @@ from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
 
 POINTS_PER_ROUND = 3
 """Interior points evaluated per bisection round, as one batch (parallel in the closed loop)."""
+
+
+class SearchProblem(Protocol):
+    """What :func:`bisect` needs of a problem: ``evaluate`` (a batch of durations [s] -> their
+    evaluations), the count ``evaluations``, and the ``kind`` and ``loop`` its messages name.
+    :class:`DurationProblem` has it, and so do the robust problem over sampled plants and the
+    time stretch of a reference on the closed loop
+    (:class:`~dualarm.plan.kinds.verify.StretchProblem`)."""
+
+    kind: str
+    loop: str
+    evaluations: int
+
+    def evaluate(
+        self, durations: np.ndarray | list[float], *, stop_on_violation: bool = False
+    ) -> list[Evaluation]: ...
 
 
 @dataclass(frozen=True)
@@ -52,7 +69,7 @@ class SearchResult:
 
 
 def bisect(
-    problem: DurationProblem,
+    problem: SearchProblem,
     bounds: tuple[float, float],
     tol: float = 1e-6,
     callback: Callable[[BisectRound], None] | None = None,
@@ -64,9 +81,9 @@ def bisect(
     Each round evaluates POINTS_PER_ROUND interior points of the bracket [infeasible, feasible]
     as one batch; ``callback`` gets a :class:`BisectRound` after each. Raises InfeasibleError
     when the upper bound is infeasible. ``check_monotone`` False skips the check above and
-    below the answer (a caller that checks it itself). ``problem`` is anything with
-    DurationProblem's ``evaluate``, ``evaluations``, ``kind`` and ``loop`` (the robust problem
-    over sampled plants is one).
+    below the answer (a caller that checks it itself). ``problem`` is a
+    :class:`SearchProblem`: anything with DurationProblem's ``evaluate``, ``evaluations``,
+    ``kind`` and ``loop`` (the robust problem over sampled plants is one).
     """
     lo, hi = float(bounds[0]), float(bounds[1])
     start = problem.evaluations
@@ -109,7 +126,7 @@ def bisect(
 
 
 def _check_monotone(
-    problem: DurationProblem, T: float, upper: float, tol: float, notes: list[str]
+    problem: SearchProblem, T: float, upper: float, tol: float, notes: list[str]
 ) -> bool:
     """Feasible above T (a geometric ladder up to the upper bound) and infeasible just below."""
     above = T + (upper - T) * np.array([1e-4, 1e-3, 1e-2, 0.1, 0.3, 1.0])
