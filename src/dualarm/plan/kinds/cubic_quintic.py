@@ -18,7 +18,7 @@ from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet
 from dualarm.plan.robust.scenario_approach import RobustProblem, Solve, bisection_solve, robust_plan
 from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
-from dualarm.plan.search.duration_search import bisect, exact
+from dualarm.plan.search.duration_search import BisectRound, bisect, exact
 from dualarm.plan.search.ga import GAOptions, GenerationStats, ga_minimize
 from dualarm.plan.search.search_preflight import check_bounds
 from dualarm.scenario import Scenario
@@ -26,6 +26,9 @@ from dualarm.sim import ClosedLoop
 from dualarm.version import __version__
 
 METHODS = ("ga", "bisect", "exact")
+Progress = Callable[[GenerationStats | BisectRound], None]
+"""The progress callback of :func:`plan_polynomial`: each GA generation's statistics, or
+each bisection round."""
 
 
 def ga_options(scenario: Scenario) -> GAOptions:
@@ -52,7 +55,7 @@ def plan_polynomial(
     *,
     bounds: tuple[float, float],
     tol: float = 1e-6,
-    callback: Callable[[GenerationStats], None] | None = None,
+    callback: Progress | None = None,
     closed_loop: ClosedLoop | None = None,
     plants: Sequence[ClosedLoop] | None = None,
     options: Mapping[str, Any] | None = None,
