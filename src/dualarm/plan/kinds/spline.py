@@ -149,7 +149,7 @@ class _Search:
                 viol[b] = max(viol[b], v)
         self.rollouts += len(X) * len(self.loops)
         T = np.array([tr.duration for tr in trajs])
-        for b in np.flatnonzero(viol == 0):
+        for b in map(int, np.flatnonzero(viol == 0)):
             if T[b] < self.best[0]:
                 self.best = (float(T[b]), np.array(X[b], dtype=float))
         return T + PENALTY * self.ref * viol, viol

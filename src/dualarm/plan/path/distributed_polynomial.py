@@ -270,7 +270,7 @@ def distributed_polynomial_optimum(
     binding = "joint velocity" if v1 is not None and v1[0, 0] >= cap1[0] * (1 - BIND_TOL) else ""
     if v1 is not None and not binding:
         sl = r1.h[0] - r1.G[0] @ v1[0]
-        binding = "; ".join(r1.label(r) for r in np.flatnonzero(sl <= BIND_TOL))
+        binding = "; ".join(r1.label(int(r)) for r in np.flatnonzero(sl <= BIND_TOL))
     f_obj = (pd.basis @ lam[..., None])[..., 0]
     f_base = (data["R6"] @ f_obj[..., None])[..., 0]
     tau = data["G"] + data["D"] * w_star + (data["M"] @ lam[..., None])[..., 0]

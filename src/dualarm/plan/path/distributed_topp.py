@@ -368,7 +368,7 @@ def _profile(
     xv = p.x_velocity
     binding = []
     for i in range(len(p.s)):
-        names = [rows.label(r) for r in np.flatnonzero(norm_slack[i] <= BIND_TOL)]
+        names = [rows.label(int(r)) for r in np.flatnonzero(norm_slack[i] <= BIND_TOL)]
         if xv[i] < X_CAP and x[i] >= xv[i] * (1.0 - BIND_TOL):
             names.append("joint velocity")
         binding.append("; ".join(names))

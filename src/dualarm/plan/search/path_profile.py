@@ -123,7 +123,7 @@ class PathProfile:
         check_path_limits(self.closed_loop.model, self.z0 + self.delta * s, self.q)
         req_tau = _required_torque_T(self.G, self.D, self.limits.tau_max)
         if not np.all(np.isfinite(req_tau)):
-            k, j = np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape)
+            k, j = map(int, np.unravel_index(int(np.argmax(~np.isfinite(req_tau))), req_tau.shape))
             raise InfeasibleError(
                 f"no duration is feasible: the static torque of arm {j // 3 + 1} joint "
                 f"{j % 3 + 1} at u = {self.u[k]:.4f} is {self.G[k, j]:.4g} N m, beyond the "
@@ -173,5 +173,7 @@ def _required_torque_T(G: np.ndarray, D: np.ndarray, tmax: np.ndarray) -> np.nda
 def _merged(a: Margins, b: Margins) -> Margins:
     """The smaller margin of each kind and joint from two evaluations, with its time and value."""
     take = b.margin < a.margin
-    pick = [np.where(take, getattr(b, f), getattr(a, f)) for f in ("margin", "time", "value")]
-    return Margins(*pick, a.limits, a.status, a.reason)
+    margin, t, value = (
+        np.where(take, getattr(b, f), getattr(a, f)) for f in ("margin", "time", "value")
+    )
+    return Margins(margin, t, value, a.limits, a.status, a.reason)
