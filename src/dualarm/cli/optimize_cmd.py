@@ -190,11 +190,11 @@ def optimize(
     page = None
     if plots:
         page = _result_figures(sc, res, plots, prefix=file_tag(sc.name, trajectory, res.method))
-    n = res.evaluations
+    evals = res.evaluations
     say(
         f"{sc.name} {trajectory} {res.method} ({res.loop} loop{', robust' if robust else ''}): "
         f"T_f = {res.duration:.7g} s  "
-        f"[{n} evaluation{'' if n == 1 else 's'}, {res.wall_time:.2f} s]"
+        f"[{evals} evaluation{'' if evals == 1 else 's'}, {res.wall_time:.2f} s]"
     )
     if res.binding:
         say(f"  binding: {res.binding.describe()}")
@@ -221,6 +221,7 @@ def optimize(
             + f"; binding {full_check['binding_text']}"
         )
     if res.robust is not None:
+        assert sc.uncertainty is not None  # a robust plan needs the [uncertainty] section
         _print_robust(res.robust, sc.uncertainty.keys + ("noise_seed",))
     for note in res.notes:
         say(f"  note: {note}")

@@ -200,6 +200,7 @@ def _screen(
     pm = rp.evaluate_plants(Ts)
     rp.evaluations += len(Ts)
     all_ok = pm.feasible.all(axis=1)
+    assert isinstance(all_ok, np.ndarray)  # (C,): one per screening duration
     notes = []
     col = 0
     for c, T in enumerate(Ts):

@@ -110,7 +110,7 @@ def plan_free(
     infos: list[Any] = []
 
     def plan(torque_max: np.ndarray) -> Trajectory:
-        warm = infos[-1] if infos else None
+        warm: Any = infos[-1] if infos else None  # the last solve's info, or None
         scale = {"start_scale": warm.torque_scale} if hasattr(warm, "torque_scale") else {}
         tr, info = free_path.free_path_trajectory(
             cl, torque_max, problem=problem, warm_start=warm, **scale, **opts

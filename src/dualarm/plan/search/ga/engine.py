@@ -151,6 +151,7 @@ class _Run:
 
     def result(self, generations: int, stop_reason: str) -> GAResult:
         """The run's outcome after ``generations`` generations."""
+        assert self.best_x is not None  # set by the first evaluate
         return GAResult(
             x=_frozen(self.best_x),
             fun=float(self.best_f),
