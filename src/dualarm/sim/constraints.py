@@ -211,10 +211,10 @@ def margins_of(
     R = len(rows)
     if m.shape[1] == 0:
         nan = np.full((R, 6), np.nan)
-        return Margins(np.full((R, 6), -np.inf), nan, nan, limits, status or 2, reason, grasp)
+        return Margins(np.full((R, 6), -np.inf), nan, nan, lim, status or 2, reason, grasp)
     k = np.argmin(m, axis=1)  # (R, 6)
     vals = np.stack(vals_l)
     cols = np.arange(6)
     margin = np.take_along_axis(m, k[:, None, :], axis=1)[:, 0, :]
     value = np.stack([vals[i, k[i], cols] for i in range(R)])
-    return Margins(margin, t[k], value, limits, status, reason, grasp)
+    return Margins(margin, t[k], value, lim, status, reason, grasp)

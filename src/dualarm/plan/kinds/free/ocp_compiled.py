@@ -87,7 +87,8 @@ def compiled(f: ca.Function) -> ca.Function:
     if not enabled():
         return f
     source = _source(f)
-    text = "\0".join((source, ca.__version__, " ".join(FLAGS)))
+    version = ca.__version__  # type: ignore[attr-defined]  # not in casadi's stubs
+    text = "\0".join((source, version, " ".join(FLAGS)))
     key = hashlib.sha256(text.encode()).hexdigest()[:20]
     if key in _loaded:
         return _loaded[key]

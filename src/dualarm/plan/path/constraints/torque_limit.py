@@ -22,9 +22,9 @@ def limit_arrays(
         up = np.broadcast_to(up, (n, 6))
         lo = np.broadcast_to(lo, (n, 6))
     except ValueError:
+        shapes = [() if a is None else np.shape(a) for a in (upper, lower)]
         raise DualArmError(
-            f"torque limits must have shape (6,) or ({n}, 6), got {np.shape(upper)} and "
-            f"{np.shape(lower)}"
+            f"torque limits must have shape (6,) or ({n}, 6), got {shapes[0]} and {shapes[1]}"
         ) from None
     if not (np.all(np.isfinite(up)) and np.all(np.isfinite(lo))):
         raise DualArmError("torque limits must be finite")
