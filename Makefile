@@ -1,6 +1,6 @@
 # Two commands for a fresh machine (Python 3.11 and access to PyPI):
 #   make demo   create .venv, install dualarm, run the paper's study (dualarm reproduce)
-#   make test   install the dev extras too, then run ruff and the whole test suite
+#   make test   install the dev extras too, then run ruff, mypy and the whole test suite
 PYTHON ?= python3
 VENV   ?= .venv
 BIN     = $(VENV)/bin
@@ -26,6 +26,7 @@ demo: $(VENV)/.installed
 test: $(VENV)/.dev-installed
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -m "not slow"
 
 # The edit loop (under 90 s): ruff and the checks of under about a second each.
