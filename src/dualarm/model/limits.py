@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["LIMIT_ROWS", "Limits", "as_limits"]
 
@@ -43,7 +44,7 @@ class Limits:
         (code written against the (4, 6) array keeps working)."""
         return self._packed[key]
 
-    def __array__(self, dtype: object = None, copy: bool | None = None) -> np.ndarray:
+    def __array__(self, dtype: npt.DTypeLike = None, copy: bool | None = None) -> np.ndarray:
         """``np.asarray(limits)``: the packed (4, 6) array (a copy when asked)."""
         a = self._packed if dtype is None else self._packed.astype(dtype)
         return a.copy() if copy else a
