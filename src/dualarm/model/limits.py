@@ -44,7 +44,7 @@ class Limits:
         (code written against the (4, 6) array keeps working)."""
         return self._packed[key]
 
-    def __array__(self, dtype: npt.DTypeLike = None, copy: bool | None = None) -> np.ndarray:
+    def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> np.ndarray:
         """``np.asarray(limits)``: the packed (4, 6) array (a copy when asked)."""
         a = self._packed if dtype is None else self._packed.astype(dtype)
         return a.copy() if copy else a
