@@ -3,7 +3,6 @@ methods exit 2 naming them."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -14,7 +13,6 @@ from dualarm.cli import app
 from dualarm.report.page_check import check_numbers, page_cells
 
 runner = CliRunner()
-FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not None
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "long_forearm.toml"
 
 
@@ -75,15 +73,6 @@ def test_simulate_and_animate_a_topp_reference(tmp_path):
 )
 def test_bad_kinds_and_methods_exit_2(args, needles):
     one_line_error(run(*args), 2, *needles)
-
-
-@pytest.mark.skipif(FREE_PRESENT, reason="the free-path planner is installed")
-def test_free_without_its_planner_exits_2(tmp_path):
-    one_line_error(run("optimize", "-t", "free"), 2, "free-path planner is not available")
-    one_line_error(
-        run("reproduce", "--kinds", "free", "--out", tmp_path / "o"), 2, "free-path planner"
-    )
-    assert not (tmp_path / "o").exists()  # refused before any work
 
 
 @pytest.mark.medium

@@ -222,19 +222,17 @@ def _scenario(sc: Any, chosen: tuple[str, ...], seed: int) -> tuple[list, list]:
 
 
 def _kinds(text: str) -> tuple[str, ...]:
-    """The kinds of ``--kinds`` in the registry's order; bad input names an unknown or
-    unavailable one."""
-    from dualarm.plan.kinds.registry import KINDS, available_kinds, get_kind
+    """The kinds of ``--kinds`` in the registry's order; bad input names an unknown one."""
+    from dualarm.plan.kinds.registry import KINDS, get_kind
 
     if text.strip() == "all":
-        return available_kinds()
+        return tuple(KINDS)
     asked = [k.strip() for k in text.split(",") if k.strip()]
     if not asked:
         raise DualArmError("--kinds needs at least one kind (or 'all')")
     for k in asked:
         try:
-            kind = get_kind(k)
+            get_kind(k)
         except DualArmError:
             raise DualArmError(f"--kinds: unknown kind {k!r} (kinds: {', '.join(KINDS)})") from None
-        kind.load_planner()  # an unavailable planner is bad input now, before any work
     return tuple(k for k in KINDS if k in asked)

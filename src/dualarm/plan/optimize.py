@@ -92,7 +92,7 @@ def optimize(
     if robust:
         planner = _robust_planner(sc, kind, method, loop, plants)
     else:
-        planner = kind.load_planner()
+        planner = kind.planner
         if isinstance(plants, PlantSet):
             plants = plants.closed_loops
     result = planner(

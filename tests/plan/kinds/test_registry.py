@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import numpy as np
@@ -10,11 +9,10 @@ import pytest
 
 import dualarm
 from dualarm import DualArmError
-from dualarm.plan.kinds.registry import KINDS, available_kinds, get_kind
+from dualarm.plan.kinds.registry import KINDS, get_kind
 from dualarm.plan.optimize import reference_for
 from dualarm.trajectory import task_trajectory
 
-FREE_PRESENT = importlib.util.find_spec("dualarm.plan.kinds.free.ocp") is not None
 POLY_KEYS = {
     "scenario", "trajectory", "method", "loop", "seed", "duration", "load_distribution",
     "feasible", "coefficients", "binding", "margins", "evaluations", "wall_time", "version",
@@ -34,8 +32,6 @@ def test_the_kinds_of_the_design():
         "spline": "cmaes",
         "free": "ocp",
     }
-    assert {"cubic", "quintic", "topp", "spline"} <= set(available_kinds())
-    assert ("free" in available_kinds()) == FREE_PRESENT
 
 
 def test_unknown_kind_and_wrong_method_name_both(paper):
@@ -47,12 +43,6 @@ def test_unknown_kind_and_wrong_method_name_both(paper):
         dualarm.optimize(paper, trajectory="spline", method="exact")
     with pytest.raises(DualArmError, match=r"'lp'.*quintic"):
         dualarm.optimize(paper, trajectory="quintic", method="lp")
-
-
-@pytest.mark.skipif(FREE_PRESENT, reason="the free-path planner is installed")
-def test_free_without_its_planner_is_a_clear_error(paper):
-    with pytest.raises(DualArmError, match="free-path planner is not available"):
-        dualarm.optimize(paper, trajectory="free")
 
 
 @pytest.mark.medium

@@ -3,8 +3,7 @@
 One :class:`Kind` per trajectory kind (docs/architecture.md, "How to add a trajectory kind"):
 its methods and default method, how it plans (``optimize``) and how it builds a reference for a
 given duration (``simulate -T``, ``animate -T``). The registry holds each kind's planner
-itself; a kind whose solver is heavy, or absent, imports it on first use (the free kind's
-CasADi problem, :mod:`dualarm.plan.kinds.free.free_kind`), and ``requires`` names it.
+itself (every solver it needs, CasADi's for the free kind included, is a dependency).
 
 | kind | methods (default first) | what (its planner, in this package) |
 |---|---|---|
@@ -40,7 +39,6 @@ from 3 shaping plants (each costs a rollout per CMA-ES candidate).
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import dataclass
 from functools import partial
 from typing import Any
@@ -62,7 +60,6 @@ __all__ = [
     "Loop",
     "Method",
     "Planner",
-    "available_kinds",
     "get_kind",
     "kind_names",
 ]
@@ -72,7 +69,6 @@ __all__ = [
 class Kind:
     """One trajectory kind: ``methods`` (the first is the default), ``loops`` it plans in (the
     first is the default where the method does not decide), the ``planner``,
-    ``requires``, a module that must exist for the planner to work (None: always),
     ``robust``, the robust planner (None: the kind has none), and
     ``robust_options``, the kind's options a robust plan uses unless the caller sets them."""
 
@@ -81,21 +77,14 @@ class Kind:
     summary: str
     planner: Planner
     loops: tuple[Loop, ...] = (Loop.CLOSED,)
-    requires: str | None = None
     seeded: bool = False
     polynomial: bool = False
-    label: str = ""
     robust: Planner | None = None
     robust_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def default_method(self) -> str:
         return str(self.methods[0])
-
-    @property
-    def available(self) -> bool:
-        """Whether the module the planner needs is installed (``free`` needs its own)."""
-        return self.requires is None or importlib.util.find_spec(self.requires) is not None
 
     def check_method(self, method: str | None) -> str:
         """``method`` (None: the default) when this kind has it; DualArmError naming both."""
@@ -107,21 +96,11 @@ class Kind:
             )
         return m
 
-    def load_planner(self) -> Planner:
-        """The planner; DualArmError (bad input) when the module it needs is missing."""
-        if not self.available:
-            raise DualArmError(
-                f"the {self.label or self.name + ' planner'} is not available (module "
-                f"{self.requires} is missing), so --trajectory {self.name} cannot run"
-            )
-        return self.planner
-
     def load_robust_planner(self) -> Planner:
         """The robust planner; DualArmError (bad input) when this kind has none."""
         if self.robust is None:
             have = ", ".join(k for k, v in KINDS.items() if v.robust is not None)
             raise DualArmError(f"the {self.name} kind has no robust planner (robust kinds: {have})")
-        self.load_planner()  # the kind's own modules must be there
         return self.robust
 
 
@@ -154,8 +133,7 @@ _KINDS = (
     ),
     Kind(
         KindName.FREE, (Method.OCP,), "free path: minimum-time optimal control, made executable "
-        "on the closed loop", plan_free, requires="dualarm.plan.kinds.free.ocp",
-        label="free-path planner",
+        "on the closed loop", plan_free,
     ),
 )  # fmt: skip
 KINDS: dict[str, Kind] = {str(k.name): k for k in _KINDS}
@@ -178,8 +156,3 @@ def get_kind(name: str) -> Kind:
         raise DualArmError(
             f"trajectory kind must be one of {', '.join(KINDS)}, got {name!r}"
         ) from None
-
-
-def available_kinds() -> tuple[str, ...]:
-    """The kinds whose planner can run here."""
-    return tuple(k for k, v in KINDS.items() if v.available)
