@@ -108,3 +108,12 @@ def internal_basis(points: np.ndarray) -> np.ndarray:
         E[2, 3 * i + 2] = 1.0
     _, _, vt = np.linalg.svd(E)
     return vt[3:].T.copy()
+
+
+def e_transpose(r: np.ndarray) -> np.ndarray:
+    """E_iᵀ (..., 3, 3) for offset r (..., 2): v_i = E_iᵀ ż."""
+    Et = np.zeros(r.shape[:-1] + (3, 3))
+    Et[..., 0, 0] = Et[..., 1, 1] = Et[..., 2, 2] = 1.0
+    Et[..., 0, 2] = -r[..., 1]
+    Et[..., 1, 2] = r[..., 0]
+    return Et

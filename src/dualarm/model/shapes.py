@@ -1,4 +1,5 @@
-"""Argument checks of the model's public functions: each array argument is a stack of vectors
+"""Array shapes of the model: the per-arm block layout (:func:`block_diag`) and the argument
+checks of the model's public functions: each array argument is a stack of vectors
 of a fixed length (z: 3, q: 6, ...) with any leading batch shape, and the arguments of one call
 share (broadcast to) one batch shape. A mistake raises ValueError naming the argument and the
 expected shape; the checks cost a few attribute look-ups, nothing per element.
@@ -33,3 +34,11 @@ def batch(**arrays: np.ndarray) -> tuple[int, ...]:
     except ValueError:
         listed = ", ".join(f"{k} {a.shape}" for k, a in arrays.items())
         raise ValueError(f"leading (batch) shapes do not match: {listed}") from None
+
+
+def block_diag(J: np.ndarray) -> np.ndarray:
+    """(..., 2, 3, 3) per-arm blocks -> (..., 6, 6) block-diagonal matrix."""
+    out = np.zeros(J.shape[:-3] + (6, 6))
+    out[..., :3, :3] = J[..., 0, :, :]
+    out[..., 3:, 3:] = J[..., 1, :, :]
+    return out

@@ -25,20 +25,12 @@ import numpy as np
 from dualarm.errors import UnreachableError, distinct
 from dualarm.model.arm import SINGULAR_TOL, ArmModel
 from dualarm.model.body import ObjectModel
-from dualarm.model.grasp import Grasp, pseudo_inverse
+from dualarm.model.grasp import Grasp, e_transpose, pseudo_inverse
 from dualarm.model.limits import Limits
-from dualarm.model.shapes import batch, vec
+from dualarm.model.shapes import batch, block_diag, vec
 from dualarm.scenario import Scenario, as_array, as_scenario
 
 TWO_PI = 2.0 * np.pi
-
-
-def block_diag(J: np.ndarray) -> np.ndarray:
-    """(..., 2, 3, 3) per-arm blocks -> (..., 6, 6) block-diagonal matrix."""
-    out = np.zeros(J.shape[:-3] + (6, 6))
-    out[..., :3, :3] = J[..., 0, :, :]
-    out[..., 3:, 3:] = J[..., 1, :, :]
-    return out
 
 
 class DualArmSystem:
@@ -236,7 +228,7 @@ class DualArmSystem:
         thd = zd[..., 2]
         A_blocks, B_blocks = [], []
         for i in range(2):
-            Et = _e_transpose(r[..., i, :])
+            Et = e_transpose(r[..., i, :])
             Ai = np.linalg.solve(J[..., i, :, :], Et)
             qdi = Ai @ zd[..., :, None]
             Jd = self.arms[i].jacobian_dot(q[..., 3 * i : 3 * i + 3], qdi[..., 0])
@@ -388,15 +380,6 @@ class DualArmSystem:
         z, F = vec("z", z, 3), vec("F", F, 6)
         batch(z=z, F=F)
         return self.grasp.contact_frame(z, F)
-
-
-def _e_transpose(r: np.ndarray) -> np.ndarray:
-    """E_iᵀ (..., 3, 3) for offset r (..., 2): v_i = E_iᵀ ż."""
-    Et = np.zeros(r.shape[:-1] + (3, 3))
-    Et[..., 0, 0] = Et[..., 1, 1] = Et[..., 2, 2] = 1.0
-    Et[..., 0, 2] = -r[..., 1]
-    Et[..., 1, 2] = r[..., 0]
-    return Et
 
 
 def _nearest(q: np.ndarray, ref: np.ndarray) -> np.ndarray:

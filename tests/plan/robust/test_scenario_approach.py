@@ -26,7 +26,8 @@ from dualarm.plan.kinds.cubic_quintic import _inner_search
 from dualarm.plan.optimize import optimize
 from dualarm.plan.robust.montecarlo import clopper_pearson, monte_carlo
 from dualarm.plan.robust.plants import PlantMargins, PlantSet, plant_variants
-from dualarm.plan.robust.scenario_approach import RobustProblem, certified_epsilon, robust_search
+from dualarm.plan.robust.robust_problem import RobustProblem
+from dualarm.plan.robust.scenario_approach import certified_epsilon, robust_search
 from dualarm.plan.search.duration_problem import DurationProblem
 from dualarm.plan.search.duration_search import bisect
 from dualarm.report.export import jsonable

@@ -16,7 +16,8 @@ from dualarm.errors import DualArmError, InfeasibleError
 from dualarm.plan.kinds.kind_options import NoOptions, kind_options
 from dualarm.plan.result import PlanResult
 from dualarm.plan.robust.plants import PlantSet
-from dualarm.plan.robust.scenario_approach import RobustProblem, Solve, bisection_solve, robust_plan
+from dualarm.plan.robust.robust_problem import RobustProblem
+from dualarm.plan.robust.scenario_approach import Solve, bisection_solve, robust_plan
 from dualarm.plan.search.duration_problem import DurationProblem, Evaluation
 from dualarm.plan.search.duration_search import BisectRound, bisect, exact
 from dualarm.plan.search.ga import GAOptions, GenerationStats, ga_minimize
