@@ -13,7 +13,7 @@ from dualarm.cli import app
 from dualarm.report.page_check import check_numbers, page_cells
 
 runner = CliRunner()
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "long_forearm.toml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "long_forearm.toml"
 
 
 def run(*args):
