@@ -59,6 +59,7 @@ from dualarm.sim.kernels.layout import (
     SINGULAR,
 )
 from dualarm.sim.kernels.plant import estimate
+from dualarm.sim.kernels.zref import find_piece, ref_window
 
 L = LANES
 
@@ -107,20 +108,10 @@ def prepare_reference(R, LI, n, breaks, coefs, b, P, t, side):
     coefficients into COEF (when the piece changed), the time into it RTAU and RIN. Inside the
     piece already held, the lookup is skipped (the bisection would find it again)."""
     K = coefs.shape[3]
-    t0 = breaks[b, 0]
-    tf = breaks[b, P]
-    inside = (t > t0 if side < 0 else t >= t0) and (t < tf if side > 0 else t <= tf)
-    tc = min(max(t, t0), tf)
+    inside, tc = ref_window(breaks[b, 0], breaks[b, P], t, side)
     k = LI[PIECE, n]
     if not (k >= 0 and breaks[b, k] < tc and tc < breaks[b, k + 1]):
-        k = 0
-        hi = P - 1
-        while k < hi:
-            mid = (k + hi + 1) // 2
-            if tc > breaks[b, mid] or (side >= 0 and tc == breaks[b, mid]):
-                k = mid
-            else:
-                hi = mid - 1
+        k = find_piece(breaks[b], P, tc, side)
     R[RTAU * L + n] = tc - breaks[b, k]
     R[RIN * L + n] = 1.0 if inside else 0.0
     if LI[PIECE, n] != k:

@@ -1,6 +1,6 @@
-"""Lane versions of the plant: its forward dynamics (the reduced closed-chain z̈, eq. 2-3) and
-the contact wrench, the scalar kernel's arithmetic (:mod:`~dualarm.sim.kernels.plant`) in the
-same order, lanes innermost. Rows: :mod:`~dualarm.sim.kernels.lanes_rows`; kinematics at IN and
+"""The plant of the lane kernel: its forward dynamics (the reduced closed-chain z̈, eq. 2-3) and
+the contact wrench, the scalar kernel's arithmetic (:mod:`~.plant`, :mod:`~.dynamics`, shared)
+in the same order, lanes innermost. Units: m, rad, s, kg, N, N m. Rows: :mod:`~dualarm.sim.kernels.lanes_rows`; kinematics at IN and
 TAU_APP already filled.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
-from dualarm.sim.kernels.lanes_dyn import at, hcg, hv
+from dualarm.sim.kernels.lanes_dyn import lane_hcg, lane_hv
 from dualarm.sim.kernels.lanes_rows import (
     BZ,
     DET,
@@ -27,12 +27,16 @@ from dualarm.sim.kernels.lanes_rows import (
     B,
     F,
     U,
+    at,
+    get3,
+    put3,
 )
 from dualarm.sim.kernels.layout import (
     DYN_OBJECT_INERTIA,
     DYN_OBJECT_MASS,
     DYN_OBJECT_WEIGHT,
 )
+from dualarm.sim.kernels.plant import arm_wrench, solve_reduced
 
 L = LANES
 
@@ -40,8 +44,9 @@ L = LANES
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def _inertia_column(R, n, c):
     """Column c of Aᵀ H A (lane n), through H A[:, c] summed over the six joints in order."""
-    o0, o1, o2 = hv(R, DP, 0, n, at(R, A + c, n), at(R, A + 3 + c, n), at(R, A + 6 + c, n))
-    o3, o4, o5 = hv(R, DP, 1, n, at(R, A + 9 + c, n), at(R, A + 12 + c, n), at(R, A + 15 + c, n))
+    o0, o1, o2 = lane_hv(R, DP, 0, n, (at(R, A + c, n), at(R, A + 3 + c, n), at(R, A + 6 + c, n)))
+    o3, o4, o5 = lane_hv(R, DP, 1, n, (at(R, A + 9 + c, n), at(R, A + 12 + c, n),
+                                        at(R, A + 15 + c, n)))  # fmt: skip
     a0 = 0.0
     a1 = 0.0
     a2 = 0.0
@@ -81,18 +86,6 @@ def _bz_row(R, n, k, zd0, zd1, zd2):
     )
 
 
-@njit(cache=CACHE, error_model="numpy", inline="always")
-def _arm_bias(R, n, i):
-    """U rows of arm i (lane n) = H_i B ż + C_i q̇ + G_i."""
-    o = 3 * i
-    hcg(
-        R, DP, i, n,
-        at(R, BZ + o, n), at(R, BZ + o + 1, n), at(R, BZ + o + 2, n),
-        at(R, QD + o, n), at(R, QD + o + 1, n), at(R, QD + o + 2, n),
-        U,
-    )  # fmt: skip
-
-
 @njit(cache=CACHE, error_model="numpy")
 def plant_lanes(R):
     """ZDD and DET of every lane: plant.plant_accel at IN_ZD under TAU_APP with the plant's
@@ -105,35 +98,16 @@ def plant_lanes(R):
         _bz_row(R, n, 3, zd0, zd1, zd2)
         _bz_row(R, n, 4, zd0, zd1, zd2)
         _bz_row(R, n, 5, zd0, zd1, zd2)
-        _arm_bias(R, n, 0)
-        _arm_bias(R, n, 1)
+        lane_hcg(R, DP, 0, n, get3(R, BZ, n), get3(R, QD, n), U)
+        lane_hcg(R, DP, 1, n, get3(R, BZ + 3, n), get3(R, QD + 3, n), U)
         r0 = 0.0
         r1 = -at(R, DP + DYN_OBJECT_WEIGHT, n)
         r2 = 0.0
-        x0, x1, x2 = _generalised_force(R, n, 0)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 1)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 2)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 3)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 4)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
-        x0, x1, x2 = _generalised_force(R, n, 5)
-        r0 -= x0
-        r1 -= x1
-        r2 -= x2
+        for k in range(6):
+            x0, x1, x2 = _generalised_force(R, n, k)
+            r0 -= x0
+            r1 -= x1
+            r2 -= x2
         # reduced inertia Aᵀ H A + H_z (upper triangle), column by column through H A
         m00, m01, m02 = _inertia_column(R, n, 0)
         _, m11, m12 = _inertia_column(R, n, 1)
@@ -141,17 +115,8 @@ def plant_lanes(R):
         m00 += at(R, DP + DYN_OBJECT_MASS, n)
         m11 += at(R, DP + DYN_OBJECT_MASS, n)
         m22 += at(R, DP + DYN_OBJECT_INERTIA, n)
-        c00 = m11 * m22 - m12 * m12
-        c01 = m12 * m02 - m01 * m22
-        c02 = m01 * m12 - m11 * m02
-        det = m00 * c00 + m01 * c01 + m02 * c02
-        inv = 1.0 / det
-        c11 = m00 * m22 - m02 * m02
-        c12 = m02 * m01 - m00 * m12
-        c22 = m00 * m11 - m01 * m01
-        R[ZDD * L + n] = (c00 * r0 + c01 * r1 + c02 * r2) * inv
-        R[(ZDD + 1) * L + n] = (c01 * r0 + c11 * r1 + c12 * r2) * inv
-        R[(ZDD + 2) * L + n] = (c02 * r0 + c12 * r1 + c22 * r2) * inv
+        zdd0, zdd1, zdd2, det = solve_reduced((m00, m01, m02, m11, m12, m22), (r0, r1, r2))
+        put3(R, ZDD, n, (zdd0, zdd1, zdd2))
         R[DET * L + n] = det
 
 
@@ -172,20 +137,13 @@ def wrench_lanes(R):
             )
         for i in range(2):
             o = 3 * i
-            hcg(
-                R, DP, i, n,
-                at(R, QDD + o, n), at(R, QDD + o + 1, n), at(R, QDD + o + 2, n),
-                at(R, QD + o, n), at(R, QD + o + 1, n), at(R, QD + o + 2, n),
-                VV,
-            )  # fmt: skip
-        for i in range(2):
-            o = 3 * i
-            for a in range(3):
-                acc = 0.0
-                for c in range(3):
-                    acc += at(R, JI + 9 * i + 3 * c + a, n) * (
-                        at(R, TAU_APP + o + c, n)
-                        - at(R, FR + o + c, n) * at(R, QD + o + c, n)
-                        - at(R, VV + o + c, n)
-                    )
-                R[(F + o + a) * L + n] = acc
+            lane_hcg(R, DP, i, n, get3(R, QDD + o, n), get3(R, QD + o, n), VV)
+            e0, e1, e2 = get3(R, VV + o, n)
+            t0, t1, t2 = get3(R, TAU_APP + o, n)
+            f0, f1, f2 = get3(R, FR + o, n)
+            q0, q1, q2 = get3(R, QD + o, n)
+            e = (t0 - f0 * q0 - e0, t1 - f1 * q1 - e1, t2 - f2 * q2 - e2)
+            Ji = (at(R, JI + 9 * i, n), at(R, JI + 9 * i + 1, n), at(R, JI + 9 * i + 2, n),
+                  at(R, JI + 9 * i + 3, n), at(R, JI + 9 * i + 4, n), at(R, JI + 9 * i + 5, n),
+                  at(R, JI + 9 * i + 6, n), at(R, JI + 9 * i + 7, n), at(R, JI + 9 * i + 8, n))  # fmt: skip
+            put3(R, F + o, n, arm_wrench(Ji, e))

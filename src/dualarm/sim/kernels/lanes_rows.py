@@ -10,6 +10,9 @@ loop across lanes (structure of arrays, lanes innermost). Naming follows the sca
 
 from __future__ import annotations
 
+from numba import njit
+
+from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.layout import DYN_SIZE
 
 LANES = 8
@@ -77,3 +80,45 @@ NROWS = 368
 """Rows of the register file."""
 
 assert DP - DC == DYN_SIZE and FR - DP == DYN_SIZE, "lane rows out of date with the layout"
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def at(R, row, n):
+    """Row ``row`` of lane n."""
+    return R[row * LANES + n]
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def get3(R, row, n):
+    """Rows row .. row + 2 of lane n, a triple."""
+    return R[row * LANES + n], R[(row + 1) * LANES + n], R[(row + 2) * LANES + n]
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def put2(R, row, n, t):
+    """Rows row, row + 1 of lane n = the pair t."""
+    R[row * LANES + n] = t[0]
+    R[(row + 1) * LANES + n] = t[1]
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def put3(R, row, n, t):
+    """Rows row .. row + 2 of lane n = the triple t."""
+    R[row * LANES + n] = t[0]
+    R[(row + 1) * LANES + n] = t[1]
+    R[(row + 2) * LANES + n] = t[2]
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def put6(R, row, n, t):
+    """Rows row .. row + 5 of lane n = the 6-tuple t."""
+    put3(R, row, n, (t[0], t[1], t[2]))
+    put3(R, row + 3, n, (t[3], t[4], t[5]))
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def put9(R, row, n, t):
+    """Rows row .. row + 8 of lane n = the 9-tuple t (a 3x3 block row-major)."""
+    put3(R, row, n, (t[0], t[1], t[2]))
+    put3(R, row + 3, n, (t[3], t[4], t[5]))
+    put3(R, row + 6, n, (t[6], t[7], t[8]))

@@ -1,7 +1,8 @@
 """The simulated robot: reduced closed-chain forward dynamics (eq. 2-3 reduced to z), the contact
 wrench, and the controller's estimate of the object state from measured joints.
 
-Twins: :meth:`dualarm.model.system.DualArmSystem.forward_dynamics` and
+The pure pieces (the 3x3 solve, the wrench map) are the lane kernel's too (:mod:`~.lanes_plant`).
+Units: m, rad, s, kg, N, N m. Twins: :meth:`dualarm.model.system.DualArmSystem.forward_dynamics` and
 :func:`dualarm.control.estimate.estimate_object_state`.
 """
 
@@ -12,7 +13,7 @@ import math
 from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
-from dualarm.sim.kernels.dynamics import arm_Cv, arm_G, arm_Hv
+from dualarm.sim.kernels.dynamics import arm_hcg, arm_Hv
 from dualarm.sim.kernels.layout import (
     DYN_OBJECT_INERTIA,
     DYN_OBJECT_MASS,
@@ -37,6 +38,38 @@ W_HA = 12  # (6,) H A[:, c]
 W_QDD = 18  # (6,) q̈ (contact wrench)
 W_V = 24  # (6,) H q̈ + C q̇ + G (contact wrench)
 WORK = 30
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def solve_reduced(m, r):
+    """z̈ and det M of M z̈ = r, M symmetric 3x3 from its upper triangle m = (m00, m01, m02,
+    m11, m12, m22), by cofactors: (z̈_0, z̈_1, z̈_2, det)."""
+    m00, m01, m02, m11, m12, m22 = m
+    r0, r1, r2 = r
+    c00 = m11 * m22 - m12 * m12
+    c01 = m12 * m02 - m01 * m22
+    c02 = m01 * m12 - m11 * m02
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    inv = 1.0 / det
+    c11 = m00 * m22 - m02 * m02
+    c12 = m02 * m01 - m00 * m12
+    c22 = m00 * m11 - m01 * m01
+    return (
+        (c00 * r0 + c01 * r1 + c02 * r2) * inv,
+        (c01 * r0 + c11 * r1 + c12 * r2) * inv,
+        (c02 * r0 + c12 * r1 + c22 * r2) * inv,
+        det,
+    )
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def arm_wrench(Ji, e):
+    """An arm's contact wrench J⁻ᵀ e (eq. 2), J⁻¹ 3x3 row-major, e = τ - F_v q̇ - H q̈ - C q̇ - G."""
+    return (
+        0.0 + Ji[0] * e[0] + Ji[3] * e[1] + Ji[6] * e[2],
+        0.0 + Ji[1] * e[0] + Ji[4] * e[1] + Ji[7] * e[2],
+        0.0 + Ji[2] * e[0] + Ji[5] * e[1] + Ji[8] * e[2],
+    )
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -75,12 +108,10 @@ def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
     """
     for k in range(6):
         w[W_BZ + k] = B[k, 0] * zd[0] + B[k, 1] * zd[1] + B[k, 2] * zd[2]
-        w[W_U + k] = 0.0
     for i in range(2):
         o = 3 * i
-        arm_Hv(dyn, i, cd, w[W_BZ + o], w[W_BZ + o + 1], w[W_BZ + o + 2], w, W_U + o)
-        arm_Cv(dyn, i, sd, phid, qd[o], qd[o + 1], qd[o + 2], w, W_U + o)
-        arm_G(dyn, i, cs, w, W_U + o)
+        arm_hcg(dyn, i, cs, cd, sd, phid, w[W_BZ + o], w[W_BZ + o + 1], w[W_BZ + o + 2], qd[o],
+                qd[o + 1], qd[o + 2], w, W_U + o)  # fmt: skip
     for k in range(6):
         w[W_U + k] += fric[k] * qd[k] - tau_app[k]
     r0 = 0.0
@@ -90,19 +121,8 @@ def plant_accel(zd, tau_app, dyn, fric, cs, cd, sd, A, B, qd, phid, zdd, w):
         r0 -= A[k, 0] * w[W_U + k]
         r1 -= A[k, 1] * w[W_U + k]
         r2 -= A[k, 2] * w[W_U + k]
-    m00, m01, m02, m11, m12, m22 = _reduced_inertia(dyn, cd, A, w)
-    # symmetric 3x3 solve by cofactors
-    c00 = m11 * m22 - m12 * m12
-    c01 = m12 * m02 - m01 * m22
-    c02 = m01 * m12 - m11 * m02
-    det = m00 * c00 + m01 * c01 + m02 * c02
-    inv = 1.0 / det
-    c11 = m00 * m22 - m02 * m02
-    c12 = m02 * m01 - m00 * m12
-    c22 = m00 * m11 - m01 * m01
-    zdd[0] = (c00 * r0 + c01 * r1 + c02 * r2) * inv
-    zdd[1] = (c01 * r0 + c11 * r1 + c12 * r2) * inv
-    zdd[2] = (c02 * r0 + c12 * r1 + c22 * r2) * inv
+    m = _reduced_inertia(dyn, cd, A, w)
+    zdd[0], zdd[1], zdd[2], det = solve_reduced(m, (r0, r1, r2))
     return det
 
 
@@ -118,19 +138,15 @@ def contact_wrench(tau_app, zd, zdd, dyn, fric, cs, cd, sd, Ji, A, B, qd, phid, 
             + B[k, 1] * zd[1]
             + B[k, 2] * zd[2]
         )
-        w[W_V + k] = 0.0
     for i in range(2):
         o = 3 * i
-        arm_Hv(dyn, i, cd, w[W_QDD + o], w[W_QDD + o + 1], w[W_QDD + o + 2], w, W_V + o)
-        arm_Cv(dyn, i, sd, phid, qd[o], qd[o + 1], qd[o + 2], w, W_V + o)
-        arm_G(dyn, i, cs, w, W_V + o)
-    for i in range(2):
-        o = 3 * i
-        for a in range(3):
-            acc = 0.0
-            for c in range(3):
-                acc += Ji[i, c, a] * (tau_app[o + c] - fric[o + c] * qd[o + c] - w[W_V + o + c])
-            F[o + a] = acc
+        arm_hcg(dyn, i, cs, cd, sd, phid, w[W_QDD + o], w[W_QDD + o + 1], w[W_QDD + o + 2],
+                qd[o], qd[o + 1], qd[o + 2], w, W_V + o)  # fmt: skip
+        for c in range(3):
+            w[W_V + o + c] = tau_app[o + c] - fric[o + c] * qd[o + c] - w[W_V + o + c]
+        Jt = (Ji[i, 0, 0], Ji[i, 0, 1], Ji[i, 0, 2], Ji[i, 1, 0], Ji[i, 1, 1], Ji[i, 1, 2],
+              Ji[i, 2, 0], Ji[i, 2, 1], Ji[i, 2, 2])  # fmt: skip
+        F[o], F[o + 1], F[o + 2] = arm_wrench(Jt, (w[W_V + o], w[W_V + o + 1], w[W_V + o + 2]))
 
 
 @njit(cache=CACHE, error_model="numpy")
