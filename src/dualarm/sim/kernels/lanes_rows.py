@@ -1,9 +1,9 @@
 """The register file of the lane kernel: every per-rollout scalar of a block of LANES rollouts as
 one row of LANES values, in one flat array ``R`` (row ``x`` of lane ``l`` at ``x * LANES + l``).
 
-The row offsets are module-level integers, so numba freezes them into the machine code: every
-access of a lane loop is a constant offset from one base pointer, which lets LLVM vectorise the
-loop across lanes (structure of arrays, lanes innermost). Naming follows the scalar kernel
+The row offsets are module-level integers generated from one (name, size) table (ROWS), so numba
+freezes them into the machine code: every access of a lane loop is a constant offset from one
+base pointer, which lets LLVM vectorise the loop across lanes (structure of arrays, lanes innermost). Naming follows the scalar kernel
 (:mod:`~dualarm.sim.kernels.kinematics`, :mod:`~dualarm.sim.kernels.controller`,
 :mod:`~dualarm.sim.kernels.plant`); multi-index blocks are row-major as there.
 """
@@ -20,66 +20,82 @@ LANES = 8
 KMAX = 8
 """Most polynomial coefficients per piece the lane kernel holds (degree 7)."""
 
-# state, and the point where the loop is evaluated (a sample or an RK4 stage)
-Z = 0  # (3)
-ZD = 3  # (3)
-IN_Z = 6  # (3)
-IN_ZD = 9  # (3)
-SAVE_Z = 12  # (3)  the true stage state while the controller sees the estimate
-SAVE_ZD = 15  # (3)
-KZ = 18  # (12)  RK4 stage slopes: stage s, component a at 3 s + a
-KZD = 30  # (12)
-ZDD = 42  # (3)
-STEP_C = 45  # (1)  stage offset c [s] and step length h [s] of each lane
-STEP_H = 46  # (1)
-CTH = 47  # (1)  cos θ, sin θ at IN_Z
-STH = 48  # (1)
-# kinematics at IN (eq. 1): see kinematics.kinematics
-CS = 49  # (12)  6 i + 2 j + (0 cos, 1 sin)
-CD = 61  # (6)  3 i + pair
-SD = 67  # (6)
-J = 73  # (18)  9 i + 3 row + col
-JI = 91  # (18)
-A = 109  # (18)  3 k + col
-B = 127  # (18)
-QD = 145  # (6)
-PHID = 151  # (6)  3 i + j
-RC = 157  # (4)  contact offsets, 2 i + (x, y)
-KST = 161  # (1)  kinematics status (float)
-# reference at the evaluation time: piece coefficients of each lane, time into it, inside
-COEF = 162  # (3 * KMAX)  KMAX a + j
-RTAU = 186  # (1)
-RIN = 187  # (1)
-ZR = 188  # (3)
-ZRD = 191  # (3)
-ZRDD = 194  # (3)
-# controller (eq. 5-12) and its work
-TAU = 197  # (6)  the command in effect
-TAU_NEW = 203  # (6)  the controller's output at this evaluation
-TAU_APP = 209  # (6)
-V = 215  # (1)
-V_NEW = 216  # (1)
-FD = 217  # (6)
-QDR = 223  # (6)
-QDDR = 229  # (6)
-S = 235  # (6)
-HS = 241  # (6)
-# plant work
-BZ = 247  # (6)
-U = 253  # (6)
-HA = 259  # (6)
-QDD = 265  # (6)
-VV = 271  # (6)
-F = 277  # (6)
-DET = 283  # (1)
-# per-lane parameters: the controller's and the plant's dynamics, friction
-DC = 284  # (DYN_SIZE)
-DP = 323  # (DYN_SIZE)
-FR = 362  # (6)
-NROWS = 368
-"""Rows of the register file."""
+ROWS = (
+    # state, and the point where the loop is evaluated (a sample or an RK4 stage)
+    ("Z", 3),
+    ("ZD", 3),
+    ("IN_Z", 3),
+    ("IN_ZD", 3),
+    ("SAVE_Z", 3),  # the true stage state while the controller sees the estimate
+    ("SAVE_ZD", 3),
+    ("KZ", 12),  # RK4 stage slopes: stage s, component a at 3 s + a
+    ("KZD", 12),
+    ("ZDD", 3),
+    ("STEP_C", 1),  # stage offset c [s] and step length h [s] of each lane
+    ("STEP_H", 1),
+    ("CTH", 1),  # cos θ, sin θ at IN_Z
+    ("STH", 1),
+    # kinematics at IN (eq. 1): see kinematics.kinematics
+    ("CS", 12),  # 6 i + 2 j + (0 cos, 1 sin)
+    ("CD", 6),  # 3 i + pair
+    ("SD", 6),
+    ("J", 18),  # 9 i + 3 row + col
+    ("JI", 18),
+    ("A", 18),  # 3 k + col
+    ("B", 18),
+    ("QD", 6),
+    ("PHID", 6),  # 3 i + j
+    ("RC", 4),  # contact offsets, 2 i + (x, y)
+    ("KST", 1),  # kinematics status (float)
+    # reference at the evaluation time: piece coefficients of each lane, time into it, inside
+    ("COEF", 3 * KMAX),  # KMAX a + j
+    ("RTAU", 1),
+    ("RIN", 1),
+    ("ZR", 3),
+    ("ZRD", 3),
+    ("ZRDD", 3),
+    # controller (eq. 5-12) and its work
+    ("TAU", 6),  # the command in effect
+    ("TAU_NEW", 6),  # the controller's output at this evaluation
+    ("TAU_APP", 6),
+    ("V", 1),
+    ("V_NEW", 1),
+    ("FD", 6),
+    ("QDR", 6),
+    ("QDDR", 6),
+    ("S", 6),
+    ("HS", 6),
+    # plant work
+    ("BZ", 6),
+    ("U", 6),
+    ("HA", 6),
+    ("QDD", 6),
+    ("VV", 6),
+    ("F", 6),
+    ("DET", 1),
+    # per-lane parameters: the controller's and the plant's dynamics, friction
+    ("DC", DYN_SIZE),
+    ("DP", DYN_SIZE),
+    ("FR", 6),
+)
+"""(name, rows) of every block of the register file, in order: a block's offset is the sum of
+the sizes before it, set below as the module-level integer ``name`` (a compile-time constant of
+every kernel that imports it). Adding a quantity is adding its line here."""
 
-assert DP - DC == DYN_SIZE and FR - DP == DYN_SIZE, "lane rows out of date with the layout"
+OFFSETS: dict[str, int] = {}
+"""name -> first row, from ROWS."""
+NROWS = 0
+"""Rows of the register file."""
+for _name, _size in ROWS:
+    OFFSETS[_name] = NROWS
+    NROWS += _size
+globals().update(OFFSETS)
+del _name, _size
+
+assert len(OFFSETS) == len(ROWS), "a register block named twice"
+assert OFFSETS["DP"] - OFFSETS["DC"] == DYN_SIZE and OFFSETS["FR"] - OFFSETS["DP"] == DYN_SIZE, (
+    "lane rows out of date with the layout"
+)
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
