@@ -85,14 +85,19 @@ def wrap(a):
     return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
 
 
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def joint_angle(c, s, prev_phi, q_prev):
+    """(q, φ): the relative joint angle of a link with absolute angle φ = atan2(s, c) after one
+    at prev_phi, unwrapped next to q_prev."""
+    phi = math.atan2(s, c)
+    return q_prev + wrap(phi - prev_phi - q_prev), phi
+
+
 @njit(cache=CACHE, error_model="numpy")
 def angles(cs, q_prev, q):
     """Relative joint angles from the absolute cosines/sines, unwrapped next to q_prev."""
     for i in range(2):
-        prev_phi = 0.0
+        phi = 0.0
         for j in range(3):
-            phi = math.atan2(cs[i, j, 1], cs[i, j, 0])
-            raw = phi - prev_phi
-            prev_phi = phi
             k = 3 * i + j
-            q[k] = q_prev[k] + wrap(raw - q_prev[k])
+            q[k], phi = joint_angle(cs[i, j, 0], cs[i, j, 1], phi, q_prev[k])

@@ -6,12 +6,10 @@ lanes at once (:mod:`~.lanes_kin`, :mod:`~.lanes_dyn`), the bookkeeping one lane
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
 from dualarm.sim.kernels.cachedir import CACHE
-from dualarm.sim.kernels.kinematics import wrap
+from dualarm.sim.kernels.kinematics import joint_angle
 from dualarm.sim.kernels.lanes_dyn import controller_lanes
 from dualarm.sim.kernels.lanes_kin import kinematics_lanes, reference_lanes, trig_lanes
 from dualarm.sim.kernels.lanes_plant import plant_lanes
@@ -52,13 +50,13 @@ from dualarm.sim.kernels.lanes_state import (
 from dualarm.sim.kernels.lanes_state import K as SAMPLE
 from dualarm.sim.kernels.layout import (
     DIVERGED,
-    DIVERGENCE_SPEED,
     LIM_TAU_MAX,
     NOISE_Q,
     NOISE_QD,
     SINGULAR,
 )
 from dualarm.sim.kernels.plant import estimate
+from dualarm.sim.kernels.samples import clip_torque, off_bounds
 from dualarm.sim.kernels.zref import find_piece, ref_window
 
 L = LANES
@@ -76,13 +74,11 @@ def copy_rows(R, dst, src, count):
 def lane_angles(R, n, q_prev, q):
     """kinematics.angles for lane n (CS rows), q and q_prev (6,)."""
     for i in range(2):
-        prev_phi = 0.0
+        phi = 0.0
         for j in range(3):
-            phi = math.atan2(R[(CS + 6 * i + 2 * j + 1) * L + n], R[(CS + 6 * i + 2 * j) * L + n])
-            raw = phi - prev_phi
-            prev_phi = phi
             k = 3 * i + j
-            q[k] = q_prev[k] + wrap(raw - q_prev[k])
+            c, s = R[(CS + 6 * i + 2 * j) * L + n], R[(CS + 6 * i + 2 * j + 1) * L + n]
+            q[k], phi = joint_angle(c, s, phi, q_prev[k])
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
@@ -138,10 +134,7 @@ def apply_torque_lanes(R, lim, saturate):
     for j in range(6):
         tmax = lim[LIM_TAU_MAX, j]
         for n in range(L):
-            ta = R[(TAU + j) * L + n]
-            if saturate:
-                ta = min(max(ta, -tmax), tmax)
-            R[(TAU_APP + j) * L + n] = ta
+            R[(TAU_APP + j) * L + n] = clip_torque(R[(TAU + j) * L + n], tmax, saturate)
 
 
 @njit(cache=CACHE, error_model="numpy")
@@ -220,9 +213,7 @@ def diverged_lanes(R, LI):
         if LI[ALIVE, n]:
             bad = False
             for a in range(3):
-                if not (math.isfinite(R[(Z + a) * L + n]) and abs(R[(Z + 3 + a) * L + n])
-                        < DIVERGENCE_SPEED):  # fmt: skip
-                    bad = True
+                bad = bad or off_bounds(R[(Z + a) * L + n], R[(Z + 3 + a) * L + n])
             if bad:
                 LI[STATUS, n] = DIVERGED
                 LI[ALIVE, n] = 0

@@ -1,6 +1,7 @@
 """The closed-chain kinematics (eq. 1) and the reference lookup of the lane kernel: the scalar
 kernel's arithmetic (:mod:`~.arm_kinematics`, shared; :mod:`~.zref`) in one loop over the LANES
-rollouts of a block with the lane innermost, so that LLVM vectorises across lanes. Rows: :mod:`~dualarm.sim.kernels.lanes_rows`.
+rollouts of a block with the lane innermost, so that LLVM vectorises across lanes. Rows:
+:mod:`~.lanes_rows`. Units: m, rad, s.
 
 Lanes whose kinematics fail compute on (NaN or clamped values) and carry their status in KST:
 nothing branches on a lane, the caller masks.

@@ -53,6 +53,7 @@ from dualarm.sim.kernels.lanes_state import (
 )
 from dualarm.sim.kernels.samples import (
     next_break,
+    rk4,
     same_reference,
 )
 from dualarm.sim.kernels.zref import ref_eval
@@ -175,17 +176,16 @@ def finish_steps(R, LF, LI, continuous, eps, breaks, n_pieces):
             LI[SEG, n] = 0
             continue
         h = LF[H, n]
-        for a in range(3):
-            k0 = R[(KZ + a) * L + n]
-            k1 = R[(KZ + 3 + a) * L + n]
-            k2 = R[(KZ + 6 + a) * L + n]
-            k3 = R[(KZ + 9 + a) * L + n]
-            R[(Z + a) * L + n] += h / 6.0 * (k0 + 2.0 * k1 + 2.0 * k2 + k3)
-            k0 = R[(KZD + a) * L + n]
-            k1 = R[(KZD + 3 + a) * L + n]
-            k2 = R[(KZD + 6 + a) * L + n]
-            k3 = R[(KZD + 9 + a) * L + n]
-            R[(Z + 3 + a) * L + n] += h / 6.0 * (k0 + 2.0 * k1 + 2.0 * k2 + k3)
+        for a in range(6):  # z, then ż: the slopes KZ, KZD of stages 0..3
+            k = (KZ if a < 3 else KZD - 3) + a
+            x = R[(Z + a) * L + n]
+            k0, k1, k2, k3 = (
+                R[k * L + n],
+                R[(k + 3) * L + n],
+                R[(k + 6) * L + n],
+                R[(k + 9) * L + n],
+            )
+            R[(Z + a) * L + n] = rk4(x, h, k0, k1, k2, k3)
         LI[HAVE_K1, n] = 0
         if LI[SPLIT, n]:
             t_last = LF[T_LAST, n]

@@ -44,6 +44,7 @@ from dualarm.sim.kernels.samples import (
     next_break,
     record_sample,
     reset_margins,
+    rk4,
     same_reference,
     step_count,
     track_grasp,
@@ -298,8 +299,8 @@ def rollout_one(
             if status != 0:
                 break
             for a in range(3):
-                z[a] += h / 6.0 * (kz[0, a] + 2.0 * kz[1, a] + 2.0 * kz[2, a] + kz[3, a])
-                zd[a] += h / 6.0 * (kzd[0, a] + 2.0 * kzd[1, a] + 2.0 * kzd[2, a] + kzd[3, a])
+                z[a] = rk4(z[a], h, kz[0, a], kz[1, a], kz[2, a], kz[3, a])
+                zd[a] = rk4(zd[a], h, kzd[0, a], kzd[1, a], kzd[2, a], kzd[3, a])
             have_k1 = False
             if split:  # on from the break, with the right limit
                 ta = t_last

@@ -55,23 +55,37 @@ def reset_margins(marg, marg_idx, marg_val):
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
+def off_bounds(z, zd):
+    """A state component z non-finite, or its rate beyond any robot's (DIVERGENCE_SPEED)."""
+    return not (math.isfinite(z) and abs(zd) < DIVERGENCE_SPEED)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
 def diverged(z, zd):
     """Non-finite state, or an object speed no robot reaches: the integration diverged."""
     bad = False
     for a in range(3):
-        if not (math.isfinite(z[a]) and abs(zd[a]) < DIVERGENCE_SPEED):
-            bad = True
+        bad = bad or off_bounds(z[a], zd[a])
     return bad
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def clip_torque(tau, tmax, saturate):
+    """τ_applied of one joint: the command τ, clipped at ±τ_max when the actuators saturate."""
+    return min(max(tau, -tmax), tmax) if saturate else tau
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
 def apply_torque(tau, lim, saturate, tau_app):
     """τ_applied: the command, clipped at ±τ_max when the actuators saturate."""
     for j in range(6):
-        ta = tau[j]
-        if saturate:
-            ta = min(max(ta, -lim[LIM_TAU_MAX, j]), lim[LIM_TAU_MAX, j])
-        tau_app[j] = ta
+        tau_app[j] = clip_torque(tau[j], lim[LIM_TAU_MAX, j], saturate)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def rk4(x, h, k0, k1, k2, k3):
+    """x after one RK4 step of length h [s] with the four stage slopes."""
+    return x + h / 6.0 * (k0 + 2.0 * k1 + 2.0 * k2 + k3)
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
