@@ -105,12 +105,10 @@ def arm_jacobian(g, cs):
 
 
 @njit(cache=CACHE, error_model="numpy", inline="always")
-def arm_maps(g, r, cs, Ji, zd0, zd1, zd2):
-    """The arm's rows of A and B of eq. 1 (q̇ = A ż, q̈ = A z̈ + B ż; 3x3 row-major), q̇ = A ż
-    and the absolute angle rates φ̇: (A, B, q̇, φ̇)."""
-    l1, l2, l3 = g[2], g[3], g[4]
+def arm_rates(r, Ji, zd0, zd1, zd2):
+    """The arm's rows of A of eq. 1 (q̇ = A ż; 3x3 row-major), q̇ = A ż and the absolute angle
+    rates φ̇: (A, q̇, φ̇)."""
     rx, ry = r
-    c1, s1, cp, sp, c3, s3 = cs
     i00, i01, i02, i10, i11, i12, i20, i21, i22 = Ji
     # A_i = J⁻¹ Eᵀ, Eᵀ = [[1,0,-ry],[0,1,rx],[0,0,1]]
     a02 = -ry * i00 + rx * i01 + i02
@@ -119,9 +117,21 @@ def arm_maps(g, r, cs, Ji, zd0, zd1, zd2):
     q0 = i00 * zd0 + i01 * zd1 + a02 * zd2
     q1 = i10 * zd0 + i11 * zd1 + a12 * zd2
     q2 = i20 * zd0 + i21 * zd1 + a22 * zd2
-    p0 = q0
-    p1 = p0 + q1
-    p2 = p1 + q2
+    p1 = q0 + q1
+    return (i00, i01, a02, i10, i11, a12, i20, i21, a22), (q0, q1, q2), (q0, p1, p1 + q2)
+
+
+@njit(cache=CACHE, error_model="numpy", inline="always")
+def arm_bmap(g, r, cs, Ji, A, phid, thd):
+    """The arm's rows of B of eq. 1 (q̈ = A z̈ + B ż; 3x3 row-major) from its A and φ̇ rows
+    (:func:`arm_rates`), θ̇ = thd. Separate from :func:`arm_rates` so that a caller stores A
+    first (fewer live values: the lane loop keeps its speed)."""
+    l1, l2, l3 = g[2], g[3], g[4]
+    rx, ry = r
+    c1, s1, cp, sp, c3, s3 = cs
+    i00, i01, _, i10, i11, _, i20, i21, _ = Ji
+    a02, a12, a22 = A[2], A[5], A[8]
+    p0, p1, p2 = phid
     # J̇ columns: J̇_x,k = -Σ_{j>=k} l_j c_j φ̇_j, J̇_y,k = -Σ l_j s_j φ̇_j
     dx2 = -l3 * c3 * p2
     dy2 = -l3 * s3 * p2
@@ -136,10 +146,8 @@ def arm_maps(g, r, cs, Ji, zd0, zd1, zd2):
     vy = -(dy0 * i01 + dy1 * i11 + dy2 * i21)
     wx = -(dx0 * a02 + dx1 * a12 + dx2 * a22)
     wy = -(dy0 * a02 + dy1 * a12 + dy2 * a22)
-    wx -= zd2 * rx
-    wy -= zd2 * ry
-    A = (i00, i01, a02, i10, i11, a12, i20, i21, a22)
-    B = (i00 * ux + i01 * uy, i00 * vx + i01 * vy, i00 * wx + i01 * wy,
-         i10 * ux + i11 * uy, i10 * vx + i11 * vy, i10 * wx + i11 * wy,
-         i20 * ux + i21 * uy, i20 * vx + i21 * vy, i20 * wx + i21 * wy)  # fmt: skip
-    return A, B, (q0, q1, q2), (p0, p1, p2)
+    wx -= thd * rx
+    wy -= thd * ry
+    return (i00 * ux + i01 * uy, i00 * vx + i01 * vy, i00 * wx + i01 * wy,
+            i10 * ux + i11 * uy, i10 * vx + i11 * vy, i10 * wx + i11 * wy,
+            i20 * ux + i21 * uy, i20 * vx + i21 * vy, i20 * wx + i21 * wy)  # fmt: skip

@@ -11,7 +11,13 @@ import math
 import numpy as np
 from numba import njit
 
-from dualarm.sim.kernels.arm_kinematics import arm_angles, arm_geometry, arm_jacobian, arm_maps
+from dualarm.sim.kernels.arm_kinematics import (
+    arm_angles,
+    arm_bmap,
+    arm_geometry,
+    arm_jacobian,
+    arm_rates,
+)
 from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.libm import sincos
 
@@ -64,18 +70,18 @@ def kinematics(z, zd, geo, sing_tol, cs, cd, sd, J, Ji, A, B, qd, phid, r):
         code, ri, csi, cdi, sdi = arm_angles(g, z[0], z[1], ct, st, sing_tol)
         if code != 0.0:
             return int(code)
-        Jt, Jit = arm_jacobian(g, csi)
-        At, Bt, qdi, phidi = arm_maps(g, ri, csi, Jit, zd[0], zd[1], zd[2])
         r[i, 0], r[i, 1] = ri
         cs[i, 0, 0], cs[i, 0, 1], cs[i, 1, 0], cs[i, 1, 1], cs[i, 2, 0], cs[i, 2, 1] = csi
         cd[i, 0], cd[i, 1], cd[i, 2] = cdi
         sd[i, 0], sd[i, 1], sd[i, 2] = sdi
+        Jt, Jit = arm_jacobian(g, csi)
         _put33(J, i, Jt)
         _put33(Ji, i, Jit)
+        At, qdi, phidi = arm_rates(ri, Jit, zd[0], zd[1], zd[2])
         _put_rows(A, 3 * i, At)
-        _put_rows(B, 3 * i, Bt)
         qd[3 * i], qd[3 * i + 1], qd[3 * i + 2] = qdi
         phid[i, 0], phid[i, 1], phid[i, 2] = phidi
+        _put_rows(B, 3 * i, arm_bmap(g, ri, csi, Jit, At, phidi, zd[2]))
     return 0
 
 

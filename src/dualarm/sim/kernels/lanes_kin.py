@@ -11,7 +11,13 @@ from __future__ import annotations
 
 from numba import njit
 
-from dualarm.sim.kernels.arm_kinematics import arm_angles, arm_geometry, arm_jacobian, arm_maps
+from dualarm.sim.kernels.arm_kinematics import (
+    arm_angles,
+    arm_bmap,
+    arm_geometry,
+    arm_jacobian,
+    arm_rates,
+)
 from dualarm.sim.kernels.cachedir import CACHE
 from dualarm.sim.kernels.lanes_rows import (
     CD,
@@ -65,22 +71,23 @@ def _arm(R, geo, tol, i):
     g = arm_geometry(geo, i)
     for n in range(L):
         x, y, ct, st = at(R, IN_Z, n), at(R, IN_Z + 1, n), at(R, CTH, n), at(R, STH, n)
+        # each result stored as soon as computed: fewer live values, the loop keeps its speed
         code, r, cs, cd, sd = arm_angles(g, x, y, ct, st, tol)
         prev = at(R, KST, n)
         R[KST * L + n] = prev if prev != 0.0 else code
-        Jt, Ji = arm_jacobian(g, cs)
-        zd0, zd1, zd2 = at(R, IN_ZD, n), at(R, IN_ZD + 1, n), at(R, IN_ZD + 2, n)
-        At, Bt, qd, phid = arm_maps(g, r, cs, Ji, zd0, zd1, zd2)
         put2(R, RC + 2 * i, n, r)
         put6(R, CS + 6 * i, n, cs)
         put3(R, CD + 3 * i, n, cd)
         put3(R, SD + 3 * i, n, sd)
+        Jt, Ji = arm_jacobian(g, cs)
         put9(R, J + 9 * i, n, Jt)
         put9(R, JI + 9 * i, n, Ji)
+        zd0, zd1, zd2 = at(R, IN_ZD, n), at(R, IN_ZD + 1, n), at(R, IN_ZD + 2, n)
+        At, qd, phid = arm_rates(r, Ji, zd0, zd1, zd2)
         put9(R, A + 9 * i, n, At)
-        put9(R, B + 9 * i, n, Bt)
         put3(R, QD + 3 * i, n, qd)
         put3(R, PHID + 3 * i, n, phid)
+        put9(R, B + 9 * i, n, arm_bmap(g, r, cs, Ji, At, phid, zd2))
 
 
 @njit(cache=CACHE, error_model="numpy")

@@ -103,11 +103,18 @@ def plant_lanes(R):
         r0 = 0.0
         r1 = -at(R, DP + DYN_OBJECT_WEIGHT, n)
         r2 = 0.0
-        for k in range(6):
-            x0, x1, x2 = _generalised_force(R, n, k)
-            r0 -= x0
-            r1 -= x1
-            r2 -= x2
+        x0, x1, x2 = _generalised_force(R, n, 0)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
+        x0, x1, x2 = _generalised_force(R, n, 1)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
+        x0, x1, x2 = _generalised_force(R, n, 2)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
+        x0, x1, x2 = _generalised_force(R, n, 3)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
+        x0, x1, x2 = _generalised_force(R, n, 4)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
+        x0, x1, x2 = _generalised_force(R, n, 5)
+        r0, r1, r2 = r0 - x0, r1 - x1, r2 - x2
         # reduced inertia Aᵀ H A + H_z (upper triangle), column by column through H A
         m00, m01, m02 = _inertia_column(R, n, 0)
         _, m11, m12 = _inertia_column(R, n, 1)
