@@ -8,6 +8,8 @@ model integrated by scipy (:mod:`dualarm.sim.scipy_twin`). Modules by concept:
 
 - :mod:`~.layout`: the packed arrays (named offsets, status codes, packing functions);
 - :mod:`~.zref`: the reference z_d(t) (piecewise polynomial lookup);
+- :mod:`~.arm_kinematics`: one arm's closed-chain kinematics (eq. 1), pure functions shared by
+  the scalar and the lane kernel (as are the pure functions of the modules below);
 - :mod:`~.kinematics`: closed-chain kinematics (eq. 1) and joint angles;
 - :mod:`~.dynamics`: arm H, C, G products and the grasp solve (eq. 2-4, 8);
 - :mod:`~.controller`: eq. 5-12 (and V of eq. 13);
