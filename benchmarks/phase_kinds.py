@@ -52,16 +52,12 @@ def _row(cfg: Config, sc: Any, kind: str) -> dict[str, Any]:
 
 def phase_kinds(cfg: Config) -> dict[str, Any]:
     """``optimize(trajectory=K)`` with each kind's default method (always the closed loop)."""
-    from dualarm.plan.kinds.registry import KINDS as REGISTRY
     from dualarm.scenario import load_scenario
 
     rows = []
     for name in cfg.scenarios:
         sc = load_scenario(name)
         for kind in KINDS:
-            if not REGISTRY[kind].available:
-                rows.append({"scenario": name, "kind": kind, "error": "planner not installed"})
-                continue
             if cfg.quick and kind == "free":
                 rows.append({"scenario": name, "kind": kind, "error": "skipped in --quick"})
                 continue

@@ -92,9 +92,9 @@ def test_edited_helper_recompiles_and_unchanged_source_loads_from_cache(tmp_path
 
     helper = src / "dualarm" / "sim" / "kernels" / "dynamics.py"
     text = helper.read_text()
-    old = "    g0 = dyn[b + DYN_GRAVITY] * cs[i, 0, 0]\n"
+    old = "    g0 = d[12] * cphi[0]\n"
     assert old in text
-    helper.write_text(text.replace(old, "    g0 = 2.0 * dyn[b + DYN_GRAVITY] * cs[i, 0, 0]\n"))
+    helper.write_text(text.replace(old, "    g0 = 2.0 * d[12] * cphi[0]\n"))
     edited = _probe(src, cache)
     assert edited["dir"] != first["dir"]
     assert edited["misses"] == 1 and edited["hits"] == 0
