@@ -274,7 +274,7 @@ def parse_scenario(data: dict[str, Any], source: str = "") -> Scenario:
         raise ScenarioError(source, "arms", f"expected exactly 2 [[arms]] tables, got {got}")
     arms = tuple(convert(ArmParams, a, source, f"arms[{i}]") for i, a in enumerate(arms_raw))
     sections = {k: convert(cls, data[k], source, k) for k, cls in _SECTIONS.items()}
-    sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)  # type: ignore[arg-type]
+    sc = Scenario(name=name, gravity=gravity, arms=arms, source=source, **sections)
     _check_cross(sc, source)
     _check_grasp(sc, source)
     _check_steps(sc, source)

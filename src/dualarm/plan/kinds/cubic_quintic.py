@@ -159,7 +159,7 @@ def _inner_search(
     def solve(rp: RobustProblem, lo: float, hi: float) -> tuple[Any, ...]:
         return _run_ga(rp, bounds[0], bounds[1], seed, callback)  # type: ignore[arg-type]
 
-    return solve  # type: ignore[return-value]
+    return solve
 
 
 def _run_ga(

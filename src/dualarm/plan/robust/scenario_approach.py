@@ -73,7 +73,7 @@ def bisection_solve(tol: float) -> Solve:
         res = bisect(rp, (lo, hi), tol, check_monotone=False)
         return res.evaluation, res.evaluations, (), res.notes
 
-    return solve  # type: ignore[return-value]
+    return solve
 
 
 def certified_epsilon(samples: int, confidence: float) -> float:
