@@ -56,6 +56,7 @@ def test_batch_axis_matches_single_calls():
         np.testing.assert_allclose(B[k], B1, atol=1e-14)
 
 
+@pytest.mark.medium
 def test_another_robot_end_to_end(tmp_path):
     # a lighter, longer-armed robot with its own limits and task: every method still agrees
     sc = dualarm.load_scenario("paper")

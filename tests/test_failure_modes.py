@@ -146,6 +146,7 @@ def test_unwritable_outputs(tmp_path):
     check(["animate", "-T", "1", "--out", str(blocker / "m.gif")], 2, str(blocker))
 
 
+@pytest.mark.medium
 def test_animate_arguments(tmp_path):
     check(["animate"], 2, "--duration", "--optimal")
     check(["animate", "-T", "1", "--optimal"], 2, "exactly one")

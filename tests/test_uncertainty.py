@@ -170,6 +170,7 @@ def test_same_seed_same_samples_and_prefixes_agree():
     assert all(v != t for v, t in zip(val, a, strict=True))  # an independent stream
 
 
+@pytest.mark.medium
 def test_draws_follow_their_distributions():
     sc = load_scenario("uncertain")
     vals = _draw(sc, 4000)

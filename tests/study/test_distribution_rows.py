@@ -47,6 +47,7 @@ def test_both_distributions_are_planned_and_verified(case, other_robot):
     assert change == pytest.approx(100 * (op.duration / mn.duration - 1), abs=0.06)
 
 
+@pytest.mark.medium
 def test_one_reference_two_distributions_same_motion(case):
     # the figure's two runs execute the optimal plan's reference: the ideal plant moves the
     # object identically (to rounding), only the torques differ, and only min_norm breaks them

@@ -83,6 +83,7 @@ def test_robust_topp_is_no_faster_than_the_nominal_topp(topp12):
     assert res.details["ratio_to_bound"] == res.duration / res.details["bound_duration"]
 
 
+@pytest.mark.medium
 def test_robust_topp_json_certificate_and_validation(topp12):
     sc, res = topp12
     d = json.loads(json.dumps(jsonable(res.to_dict())))

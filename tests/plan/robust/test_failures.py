@@ -68,6 +68,7 @@ def _kick_scenario(tmp_path, samples=8):
     return path
 
 
+@pytest.mark.medium
 def test_cli_robust_failure_counts_the_plants_and_says_no_duration_helps(tmp_path):
     path = _kick_scenario(tmp_path)
     out = tmp_path / "fail.json"

@@ -231,6 +231,7 @@ def test_robust_is_no_faster_than_nominal_and_equals_the_largest_plant_minimum(r
     assert res.robust.binding_index == int(np.argmax(own))
 
 
+@pytest.mark.medium
 def test_robust_json_has_the_design_keys(robust10):
     sc, res = robust10
     d = json.loads(json.dumps(jsonable(res.to_dict())))

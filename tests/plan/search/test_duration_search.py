@@ -96,6 +96,7 @@ def test_ga_same_seed_same_result(paper):
     assert c.to_dict()["history"] != a.to_dict()["history"]
 
 
+@pytest.mark.medium
 def test_noise_common_random_numbers():
     # With sensor noise every candidate sees the same seeded noise: the same duration gives
     # bit-identical margins, and the whole bisection is reproducible.

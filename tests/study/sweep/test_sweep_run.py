@@ -198,6 +198,7 @@ def test_workers_and_scheduler_are_checked(tmp_path, monkeypatch):
     assert r.exit_code == 2 and "cannot connect to the scheduler" in r.stderr, r.output
 
 
+@pytest.mark.medium
 def test_a_running_scheduler_by_its_address(client, tmp_path):
     s = exact_spec([2.5], [1.3], figures=False)
     res = sweep(s, scheduler=client.scheduler.address, out=tmp_path)

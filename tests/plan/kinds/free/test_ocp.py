@@ -141,6 +141,7 @@ def test_brute_force_fine_grid(paper, planned):
     assert info.check_points == CHECK and info.within_limits
 
 
+@pytest.mark.medium
 def test_never_slower_than_straight_bound(planned, bound):
     """The straight path with toppra's time law is one candidate of the free-path problem, so
     the free path is never slower (tolerance 1 %: the piecewise-cubic discretisation at

@@ -51,6 +51,7 @@ def test_cost_falls_below_the_stretched_motion_and_stays_feasible(setup, objecti
     assert chk["joint_margin"] >= 0.0
 
 
+@pytest.mark.medium
 def test_initial_guess_is_the_stretched_motion(setup):
     _, problem, fastest = setup
     ocp = FixedDurationOCP(problem, "losses")
