@@ -78,7 +78,7 @@ def test_output_paths_are_checked_before_the_plan(args, needle):
     assert len(err.splitlines()) == 1 and needle in err, err
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_a_plots_directory_is_created_and_no_probe_is_left(tmp_path):
     out = tmp_path / "figs"
     r = runner.invoke(app, ["optimize", "-m", "exact", "--loop", "open", "--plots", str(out)])

@@ -50,7 +50,7 @@ def test_bound_with_the_distribution_free(bound):
     assert bound.to_dict()["load_distribution"] == "optimal"
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_exact_and_bisect_agree_on_the_ideal_plant(paper_optimal):
     ex = dualarm.optimize(paper_optimal, "quintic", "exact")
     bi = dualarm.optimize(paper_optimal, "quintic", "bisect")

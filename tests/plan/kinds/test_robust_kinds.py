@@ -69,7 +69,7 @@ def test_robust_topp_holds_on_every_training_plant_and_is_tight(topp12):
     assert not _feasible(sc if nominal_binds else variants[r.binding_index], faster)
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_robust_topp_is_no_faster_than_the_nominal_topp(topp12):
     sc, res = topp12
     nominal = optimize(sc, "topp", options=dict(get_kind("topp").robust_options))

@@ -63,7 +63,7 @@ def results_only(rows):
     return [{k: v for k, v in r.items() if k != "wall_time"} for r in rows]
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_sweep_equals_direct_optimize_case_by_case(client, paper, tmp_path):
     s = exact_spec([1.0, 2.5, -1.0], [1.3, 3.3])
     res = sweep(s, client, out=tmp_path)
