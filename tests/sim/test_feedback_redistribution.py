@@ -97,7 +97,7 @@ def test_the_motion_is_unchanged_and_no_torque_ratio_grows(kicked):
         assert np.abs(A.T @ dtau).max() < 1e-8 * (1 + np.abs(dtau).max())
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_kernel_and_twin_agree_with_online_redistribution():
     # digital control (the command is held over each period: a smooth right-hand side for
     # both integrators), friction, a heavier object, saturation, the initial-error kick

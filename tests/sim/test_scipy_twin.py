@@ -237,7 +237,7 @@ def test_kernel_matches_reference_on_the_ideal_plant_continuous(paper_from_error
     assert _gap(kern, ref, "V") < 1e-4  # measured 1.2e-5 J against V(0) = 0.54 J
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_kernel_matches_reference_with_noise(noisy_realistic):
     kern, ref = noisy_realistic
     # the twin uses the same noise rows (noise_sequence, row = controller sample) and the same

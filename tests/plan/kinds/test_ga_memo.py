@@ -15,7 +15,7 @@ from dualarm.plan.search.duration_problem import DurationProblem
 from dualarm.plan.search.ga import ga_minimize
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper", "realistic"])
 def test_memoised_ga_equals_the_ga_that_runs_every_individual(name):
     sc = dualarm.load_scenario(name)

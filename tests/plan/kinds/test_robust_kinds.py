@@ -139,7 +139,7 @@ def test_cli_robust_topp_same_seed_same_answer_and_export(topp12, tmp_path):
     assert d["robust"]["binding_sample"] == jsonable(res.robust.binding_sample)
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_robust_spline_holds_on_every_training_plant():
     sc = _small(validation=0)
     res = optimize(sc, "spline", robust=True, seed=3, options={"shaping": 1, "budget": 60})

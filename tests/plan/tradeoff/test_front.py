@@ -62,7 +62,7 @@ def test_dominance_and_hypervolume():
     assert hypervolume(np.array([[5.0, 1.0]]), np.zeros(2), np.array([4.0, 6.0])) == 0.0
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_pareto_search_reports_both_hypervolumes(paper, jerk_front):
     from dualarm.plan.tradeoff.pareto_search import compare_with_pareto_search
 

@@ -165,7 +165,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_table(client, tmp_path):
     assert done.computed == 0 and done.reused == 18 and done.workers == 0
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 def test_the_command_line_runs_a_sweep_on_its_own_cluster(tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(

@@ -32,7 +32,7 @@ def setup(paper):
     return loop, problem, first.trajectory("free")
 
 
-@pytest.mark.medium
+@pytest.mark.slow
 @pytest.mark.parametrize("objective", ["energy", "losses", "jerk"])
 def test_cost_falls_below_the_stretched_motion_and_stays_feasible(setup, objective):
     loop, problem, fastest = setup
