@@ -57,25 +57,11 @@ def test_batch_axis_matches_single_calls():
 
 
 @pytest.mark.medium
-def test_another_robot_end_to_end(tmp_path):
+def test_another_robot_end_to_end(tmp_path, long_arms):
     # a lighter, longer-armed robot with its own limits and task: every method still agrees
-    sc = dualarm.load_scenario("paper")
-    arms = tuple(
-        dataclasses.replace(
-            a,
-            link_lengths=(1.0, 0.6, 0.2),
-            link_com=(0.5, 0.3, 0.1),
-            link_masses=(2.0, 1.0, 0.5),
-            torque_max=(25.0, 25.0, 25.0),
-        )
-        for a in sc.arms
-    )
-    other = sc.replace(
-        name="long-arms",
-        arms=arms,
-        task=dataclasses.replace(sc.task, goal=(1.2, 1.9, 0.4)),
+    other = long_arms.replace(
         optimizer=dataclasses.replace(
-            sc.optimizer, population_size=12, max_generations=8, elite_count=2
+            long_arms.optimizer, population_size=12, max_generations=8, elite_count=2
         ),
     )
     f = tmp_path / "other.toml"
